@@ -1,0 +1,158 @@
+//! The scalar types the evaluators run on, and the semantics of every operation.
+//!
+//! One generic interpreter (`super::apply`) runs the Program over any [`Lane`]: f32 and f64
+//! numbers, forward-mode [`Dual`](super::Dual) numbers and [`Interval`](super::Interval)s.
+//! Where WGSL and Rust differ, the lanes follow WGSL: `round` ties to even, `sign(0) = 0`,
+//! `select(false_value, true_value, condition)`, and the guarded square root of the Program.
+
+/// A number type the Program can be evaluated on.
+pub trait Lane: Copy + Send + Sync + std::fmt::Debug + 'static {
+    /// What a comparison yields (a bool, or "maybe" for intervals).
+    type Bool: Copy + Send + Sync + std::fmt::Debug;
+
+    fn from_f32(c: f32) -> Self;
+    fn truth(b: bool) -> Self::Bool;
+    fn add(self, o: Self) -> Self;
+    fn sub(self, o: Self) -> Self;
+    fn mul(self, o: Self) -> Self;
+    fn div(self, o: Self) -> Self;
+    fn min(self, o: Self) -> Self;
+    fn max(self, o: Self) -> Self;
+    fn neg(self) -> Self;
+    fn abs(self) -> Self;
+    /// `sqrt(max(x, 0))`.
+    fn sqrt(self) -> Self;
+    /// `x * x` (tighter than `mul` for intervals).
+    fn square(self) -> Self;
+    /// Sine after range reduction `x - TAU * round(x / TAU)`.
+    fn sin(self) -> Self;
+    /// Cosine after the same range reduction.
+    fn cos(self) -> Self;
+    /// Round half to even.
+    fn round(self) -> Self;
+    /// -1, 0 or 1.
+    fn sign(self) -> Self;
+    fn lt(self, o: Self) -> Self::Bool;
+    fn select(cond: Self::Bool, if_true: Self, if_false: Self) -> Self;
+}
+
+/// The plain floating-point types (f32 and f64), on which [`Dual`](super::Dual) is built.
+pub trait Real: Lane<Bool = bool> + PartialOrd {
+    const ZERO: Self;
+    const ONE: Self;
+    fn to_f64(self) -> f64;
+    fn from_f64(v: f64) -> Self;
+    /// Sine and cosine of an argument already range-reduced.
+    fn sin_cos_reduced(self) -> (Self, Self);
+    /// The range-reduced argument.
+    fn reduce(self) -> Self;
+}
+
+macro_rules! real_lane {
+    ($t:ident, $tau:expr) => {
+        impl Lane for $t {
+            type Bool = bool;
+            #[inline]
+            fn from_f32(c: f32) -> $t {
+                c as $t
+            }
+            #[inline]
+            fn truth(b: bool) -> bool {
+                b
+            }
+            #[inline]
+            fn add(self, o: $t) -> $t {
+                self + o
+            }
+            #[inline]
+            fn sub(self, o: $t) -> $t {
+                self - o
+            }
+            #[inline]
+            fn mul(self, o: $t) -> $t {
+                self * o
+            }
+            #[inline]
+            fn div(self, o: $t) -> $t {
+                self / o
+            }
+            #[inline]
+            fn min(self, o: $t) -> $t {
+                $t::min(self, o)
+            }
+            #[inline]
+            fn max(self, o: $t) -> $t {
+                $t::max(self, o)
+            }
+            #[inline]
+            fn neg(self) -> $t {
+                -self
+            }
+            #[inline]
+            fn abs(self) -> $t {
+                $t::abs(self)
+            }
+            #[inline]
+            fn sqrt(self) -> $t {
+                $t::max(self, 0.0).sqrt()
+            }
+            #[inline]
+            fn square(self) -> $t {
+                self * self
+            }
+            #[inline]
+            fn sin(self) -> $t {
+                self.reduce().sin()
+            }
+            #[inline]
+            fn cos(self) -> $t {
+                self.reduce().cos()
+            }
+            #[inline]
+            fn round(self) -> $t {
+                self.round_ties_even()
+            }
+            #[inline]
+            fn sign(self) -> $t {
+                if self > 0.0 {
+                    1.0
+                } else if self < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                }
+            }
+            #[inline]
+            fn lt(self, o: $t) -> bool {
+                self < o
+            }
+            #[inline]
+            fn select(cond: bool, if_true: $t, if_false: $t) -> $t {
+                if cond { if_true } else { if_false }
+            }
+        }
+
+        impl Real for $t {
+            const ZERO: $t = 0.0;
+            const ONE: $t = 1.0;
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+            fn from_f64(v: f64) -> $t {
+                v as $t
+            }
+            #[inline]
+            fn sin_cos_reduced(self) -> ($t, $t) {
+                self.sin_cos()
+            }
+            /// `x - TAU * round(x * (1 / TAU))`, written exactly so in the generated WGSL.
+            #[inline]
+            fn reduce(self) -> $t {
+                self - $tau * (self * (1.0 / $tau)).round_ties_even()
+            }
+        }
+    };
+}
+
+real_lane!(f32, std::f32::consts::TAU);
+real_lane!(f64, std::f64::consts::TAU);

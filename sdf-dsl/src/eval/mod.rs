@@ -1,0 +1,291 @@
+//! CPU evaluators of the Program: f32, f64, forward-mode gradients and intervals.
+//!
+//! All of them are one interpreter, generic over the [`Lane`] it computes with, so they cannot
+//! disagree about what an instruction means. Scalars are stored broadcast to all three lanes,
+//! which makes the scalar-with-vector arithmetic of the Program free.
+
+mod dual;
+mod interval;
+mod lane;
+
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+
+pub use dual::Dual;
+pub use interval::{Interval, TriBool};
+pub use lane::{Lane, Real};
+
+use crate::program::{Binary, Id, Inst, Program, Unary};
+
+/// The lanes of one value.
+pub type Lanes<T> = [T; 3];
+
+/// The result of one instruction.
+pub(crate) enum Value<T: Lane> {
+    Num(Lanes<T>),
+    Bool(T::Bool),
+}
+
+/// Applies one instruction. `arg(k)` gives operand k's lanes, `cond(k)` its truth; `width` is
+/// the result's lane count, `arg_width` operand 0's (for the reductions `length` and `dot`).
+#[inline(always)]
+pub(crate) fn apply<T: Lane>(
+    inst: Inst,
+    width: usize,
+    arg_width: usize,
+    arg: impl Fn(Id) -> Lanes<T>,
+    cond: impl Fn(Id) -> T::Bool,
+    point: &Lanes<T>,
+    params: &[T],
+) -> Value<T> {
+    #[inline(always)]
+    fn splat<T: Copy>(v: T) -> [T; 3] {
+        [v, v, v]
+    }
+    #[inline(always)]
+    fn lanewise<T: Lane>(width: usize, f: impl Fn(usize) -> T) -> Lanes<T> {
+        match width {
+            1 => splat(f(0)),
+            2 => {
+                let (x, y) = (f(0), f(1));
+                [x, y, y]
+            }
+            _ => [f(0), f(1), f(2)],
+        }
+    }
+    let num = Value::Num;
+    match inst {
+        Inst::Point => num(*point),
+        Inst::Const(bits) => num(splat(T::from_f32(f32::from_bits(bits)))),
+        Inst::Bool(b) => Value::Bool(T::truth(b)),
+        Inst::Param(n) => num(splat(params[n as usize])),
+        Inst::Vec2(x, y) => {
+            let (x, y) = (arg(x)[0], arg(y)[0]);
+            num([x, y, y])
+        }
+        Inst::Vec3(x, y, z) => num([arg(x)[0], arg(y)[0], arg(z)[0]]),
+        Inst::Extract(v, i) => num(splat(arg(v)[i as usize])),
+        Inst::Unary(op, a) => {
+            let a = arg(a);
+            let f: fn(T) -> T = match op {
+                Unary::Neg => T::neg,
+                Unary::Abs => T::abs,
+                Unary::Sqrt => T::sqrt,
+                Unary::Sin => T::sin,
+                Unary::Cos => T::cos,
+                Unary::Round => T::round,
+                Unary::Sign => T::sign,
+                Unary::Length => {
+                    let mut s = a[0].square();
+                    for lane in a.iter().take(arg_width).skip(1) {
+                        s = s.add(lane.square());
+                    }
+                    return num(splat(s.sqrt()));
+                }
+            };
+            num(lanewise(width, |l| f(a[l])))
+        }
+        Inst::Binary(op, a, b) => {
+            let (a, b) = (arg(a), arg(b));
+            let f: fn(T, T) -> T = match op {
+                Binary::Add => T::add,
+                Binary::Sub => T::sub,
+                Binary::Mul => T::mul,
+                Binary::Div => T::div,
+                Binary::Min => T::min,
+                Binary::Max => T::max,
+                Binary::Lt => return Value::Bool(a[0].lt(b[0])),
+                Binary::Dot => {
+                    let mut s = a[0].mul(b[0]);
+                    for l in 1..arg_width {
+                        s = s.add(a[l].mul(b[l]));
+                    }
+                    return num(splat(s));
+                }
+            };
+            num(lanewise(width, |l| f(a[l], b[l])))
+        }
+        Inst::Select {
+            if_false,
+            if_true,
+            cond: c,
+        } => {
+            let (f, t, c) = (arg(if_false), arg(if_true), cond(c));
+            num(lanewise(width, |l| T::select(c, t[l], f[l])))
+        }
+    }
+}
+
+/// Which outputs of the Program an evaluator computes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outputs {
+    Distance,
+    DistanceAndColor,
+}
+
+/// A Program prepared for evaluation: only the instructions the chosen outputs need, with the
+/// lane counts that the interpreter needs precomputed.
+#[derive(Clone, Debug)]
+pub struct Tape {
+    program: Program,
+    roots: Vec<Id>,
+    widths: Vec<(u8, u8)>,
+    param_defaults: Vec<f32>,
+}
+
+impl Tape {
+    pub fn new(program: &Program, outputs: Outputs) -> Tape {
+        let out = program.outputs();
+        let roots = match outputs {
+            Outputs::Distance => vec![out.distance],
+            Outputs::DistanceAndColor => vec![out.distance, out.color],
+        };
+        let (program, roots) = program.slice(&roots);
+        let widths = program
+            .ids()
+            .map(|id| {
+                let inst = program.inst(id);
+                let arg_width = inst.args().next().map_or(1, |a| program.ty(a).width());
+                (program.ty(id).width() as u8, arg_width as u8)
+            })
+            .collect();
+        let param_defaults = program.params().iter().map(|p| p.default).collect();
+        Tape {
+            program,
+            roots,
+            widths,
+            param_defaults,
+        }
+    }
+
+    /// Distance only.
+    pub fn distance(program: &Program) -> Tape {
+        Tape::new(program, Outputs::Distance)
+    }
+
+    pub fn program(&self) -> &Program {
+        &self.program
+    }
+
+    /// Number of instructions evaluated per point.
+    pub fn len(&self) -> usize {
+        self.program.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.program.is_empty()
+    }
+
+    /// An evaluator with the parameters at their defaults.
+    pub fn evaluator<T: Lane>(&self) -> Evaluator<'_, T> {
+        self.evaluator_with(&self.param_defaults)
+    }
+
+    /// An evaluator with the given parameter values (in [`Program::params`] order; missing
+    /// trailing values take their defaults).
+    pub fn evaluator_with<T: Lane>(&self, params: &[f32]) -> Evaluator<'_, T> {
+        let params = self
+            .param_defaults
+            .iter()
+            .enumerate()
+            .map(|(i, d)| T::from_f32(params.get(i).copied().unwrap_or(*d)))
+            .collect();
+        let zero = T::from_f32(0.0);
+        Evaluator {
+            tape: self,
+            slots: vec![[zero; 3]; self.program.len()],
+            bools: vec![T::truth(false); self.program.len()],
+            params,
+        }
+    }
+
+    /// Distances at many points, split over all threads.
+    pub fn par_distances(&self, points: &[Vec3], params: &[f32]) -> Vec<f32> {
+        let mut out = vec![0.0; points.len()];
+        out.par_chunks_mut(4096)
+            .zip(points.par_chunks(4096))
+            .for_each(|(out, points)| {
+                self.evaluator_with::<f32>(params).distances(points, out);
+            });
+        out
+    }
+}
+
+/// Evaluates a [`Tape`] at points; holds the scratch space, so reuse it across points.
+pub struct Evaluator<'t, T: Lane> {
+    tape: &'t Tape,
+    slots: Vec<Lanes<T>>,
+    bools: Vec<T::Bool>,
+    params: Vec<T>,
+}
+
+impl<T: Lane> Evaluator<'_, T> {
+    /// Runs the tape at `point` and returns the lanes of each output.
+    pub fn eval(&mut self, point: Lanes<T>) -> impl Iterator<Item = Lanes<T>> + '_ {
+        let program = &self.tape.program;
+        for (i, &inst) in program.insts().iter().enumerate() {
+            let (width, arg_width) = self.tape.widths[i];
+            let slots = &self.slots;
+            let bools = &self.bools;
+            let value = apply(
+                inst,
+                width as usize,
+                arg_width as usize,
+                |a| slots[a.index()],
+                |a| bools[a.index()],
+                &point,
+                &self.params,
+            );
+            match value {
+                Value::Num(v) => self.slots[i] = v,
+                Value::Bool(b) => self.bools[i] = b,
+            }
+        }
+        self.tape.roots.iter().map(|r| self.slots[r.index()])
+    }
+
+    /// The first output (the distance).
+    pub fn eval_distance(&mut self, point: Lanes<T>) -> T {
+        self.eval(point).next().expect("a tape has a distance")[0]
+    }
+}
+
+impl Evaluator<'_, f32> {
+    pub fn distance(&mut self, p: Vec3) -> f32 {
+        self.eval_distance(p.to_array())
+    }
+    /// Distance and colour (the tape must have been made with [`Outputs::DistanceAndColor`]).
+    pub fn distance_color(&mut self, p: Vec3) -> (f32, Vec3) {
+        let mut out = self.eval(p.to_array());
+        let d = out.next().expect("distance")[0];
+        let c = out.next().map_or(Vec3::ONE, Vec3::from_array);
+        (d, c)
+    }
+    /// Distances at many points, on this thread.
+    pub fn distances(&mut self, points: &[Vec3], out: &mut [f32]) {
+        for (p, o) in points.iter().zip(out) {
+            *o = self.distance(*p);
+        }
+    }
+}
+
+impl Evaluator<'_, f64> {
+    pub fn distance(&mut self, p: DVec3) -> f64 {
+        self.eval_distance(p.to_array())
+    }
+}
+
+impl<R: Real> Evaluator<'_, Dual<R>> {
+    /// Distance and its gradient (forward mode).
+    pub fn gradient(&mut self, p: [R; 3]) -> (R, [R; 3]) {
+        let point = [0, 1, 2].map(|axis| Dual::variable(p[axis], axis));
+        let d = self.eval_distance(point);
+        (d.v, d.d)
+    }
+}
+
+impl Evaluator<'_, Interval> {
+    /// An enclosure of the distance over the box `x × y × z`.
+    pub fn interval(&mut self, x: Interval, y: Interval, z: Interval) -> Interval {
+        self.eval_distance([x, y, z])
+    }
+}

@@ -1,0 +1,436 @@
+//! Numbers and vectors of a scene: constants, runtime parameters and arithmetic on them.
+//!
+//! A [`Num`] is a small expression tree. Arithmetic on constants folds as it is built, so a
+//! constant-only tree is one leaf; only expressions that involve a [`param`] keep their shape
+//! until lowering, where they become instructions of the Program.
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+use std::sync::Arc;
+
+use crate::span::Span;
+
+/// A scalar of a scene: a constant, a runtime parameter, or arithmetic on them.
+#[derive(Clone)]
+pub struct Num(pub(crate) Arc<NumNode>);
+
+/// One node of a [`Num`] tree.
+pub struct NumNode {
+    pub op: NumOp,
+    /// Operands, in order (empty for constants and parameters).
+    pub args: Vec<Num>,
+    /// Where the number was written.
+    pub span: Span,
+}
+
+/// The operation of a [`NumNode`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum NumOp {
+    Const(f32),
+    /// A runtime parameter: a uniform of the generated shader, settable without recompiling.
+    Param {
+        name: Arc<str>,
+        default: f32,
+    },
+    Neg,
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Sqrt,
+    Sin,
+    Cos,
+    Abs,
+    Min,
+    Max,
+}
+
+impl NumOp {
+    pub fn arity(&self) -> usize {
+        match self {
+            NumOp::Const(_) | NumOp::Param { .. } => 0,
+            NumOp::Neg | NumOp::Sqrt | NumOp::Sin | NumOp::Cos | NumOp::Abs => 1,
+            NumOp::Add | NumOp::Sub | NumOp::Mul | NumOp::Div | NumOp::Min | NumOp::Max => 2,
+        }
+    }
+
+    /// Applies the operation to constants. `+ - * /` round in f32, as the GPU does; the
+    /// transcendental functions are computed in f64 and rounded once. A non-finite result is
+    /// kept (and reported with its span when the scene is lowered).
+    pub fn fold(&self, args: &[f32]) -> f32 {
+        let a = args.first().copied().unwrap_or(0.0);
+        let b = args.get(1).copied().unwrap_or(0.0);
+        match self {
+            NumOp::Const(c) => *c,
+            NumOp::Param { default, .. } => *default,
+            NumOp::Neg => -a,
+            NumOp::Add => a + b,
+            NumOp::Sub => a - b,
+            NumOp::Mul => a * b,
+            NumOp::Div => a / b,
+            NumOp::Sqrt => (a as f64).sqrt() as f32,
+            NumOp::Sin => (a as f64).sin() as f32,
+            NumOp::Cos => (a as f64).cos() as f32,
+            NumOp::Abs => a.abs(),
+            NumOp::Min => a.min(b),
+            NumOp::Max => a.max(b),
+        }
+    }
+}
+
+impl Num {
+    pub fn new(op: NumOp, args: Vec<Num>, span: Span) -> Num {
+        // Fold constants eagerly: only parameter expressions keep a tree.
+        if !args.is_empty() && args.iter().all(|a| a.as_const().is_some()) {
+            let values: Vec<f32> = args.iter().filter_map(Num::as_const).collect();
+            return Num::constant_at(op.fold(&values), span);
+        }
+        Num(Arc::new(NumNode { op, args, span }))
+    }
+
+    pub fn constant_at(value: f32, span: Span) -> Num {
+        Num(Arc::new(NumNode {
+            op: NumOp::Const(value),
+            args: Vec::new(),
+            span,
+        }))
+    }
+
+    #[track_caller]
+    pub fn constant(value: f32) -> Num {
+        Num::constant_at(value, Span::caller())
+    }
+
+    pub fn node(&self) -> &NumNode {
+        &self.0
+    }
+
+    pub fn span(&self) -> Span {
+        self.0.span
+    }
+
+    /// The value, if this number is a constant.
+    pub fn as_const(&self) -> Option<f32> {
+        match self.0.op {
+            NumOp::Const(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// Whether the number depends on a runtime parameter.
+    pub fn is_const(&self) -> bool {
+        self.as_const().is_some()
+    }
+
+    /// The same number, reported at another place (used by the parser, which knows better).
+    pub fn with_span(self, span: Span) -> Num {
+        match Arc::try_unwrap(self.0) {
+            Ok(mut node) => {
+                node.span = span;
+                let args = std::mem::take(&mut node.args);
+                Num(Arc::new(NumNode {
+                    op: node.op.clone(),
+                    args,
+                    span,
+                }))
+            }
+            Err(shared) => Num(Arc::new(NumNode {
+                op: shared.op.clone(),
+                args: shared.args.clone(),
+                span,
+            })),
+        }
+    }
+
+    /// Pointer identity, used to share common subtrees while lowering.
+    pub(crate) fn key(&self) -> usize {
+        Arc::as_ptr(&self.0) as usize
+    }
+
+    #[track_caller]
+    pub fn sqrt(self) -> Num {
+        Num::new(NumOp::Sqrt, vec![self], Span::caller())
+    }
+    #[track_caller]
+    pub fn sin(self) -> Num {
+        Num::new(NumOp::Sin, vec![self], Span::caller())
+    }
+    #[track_caller]
+    pub fn cos(self) -> Num {
+        Num::new(NumOp::Cos, vec![self], Span::caller())
+    }
+    #[track_caller]
+    pub fn abs(self) -> Num {
+        Num::new(NumOp::Abs, vec![self], Span::caller())
+    }
+    #[track_caller]
+    pub fn min(self, other: impl Into<Num>) -> Num {
+        Num::new(NumOp::Min, vec![self, other.into()], Span::caller())
+    }
+    #[track_caller]
+    pub fn max(self, other: impl Into<Num>) -> Num {
+        Num::new(NumOp::Max, vec![self, other.into()], Span::caller())
+    }
+}
+
+impl Drop for NumNode {
+    // Parameter arithmetic built in a loop can be arbitrarily deep: drop it without recursion.
+    fn drop(&mut self) {
+        let mut stack: Vec<Num> = std::mem::take(&mut self.args);
+        while let Some(num) = stack.pop() {
+            if let Some(mut node) = Arc::into_inner(num.0) {
+                stack.append(&mut node.args);
+            }
+        }
+    }
+}
+
+impl std::fmt::Debug for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.0.op {
+            NumOp::Const(c) => write!(f, "{c:?}"),
+            NumOp::Param { name, .. } => write!(f, "param({name})"),
+            op => write!(f, "{op:?}(..)"),
+        }
+    }
+}
+
+/// Declares a runtime parameter with a default value.
+#[track_caller]
+pub fn param(name: &str, default: f32) -> Num {
+    Num(Arc::new(NumNode {
+        op: NumOp::Param {
+            name: name.into(),
+            default,
+        },
+        args: Vec::new(),
+        span: Span::caller(),
+    }))
+}
+
+impl From<f32> for Num {
+    #[track_caller]
+    fn from(v: f32) -> Num {
+        Num::constant(v)
+    }
+}
+impl From<f64> for Num {
+    #[track_caller]
+    fn from(v: f64) -> Num {
+        Num::constant(v as f32)
+    }
+}
+impl From<i32> for Num {
+    #[track_caller]
+    fn from(v: i32) -> Num {
+        Num::constant(v as f32)
+    }
+}
+impl From<&Num> for Num {
+    fn from(v: &Num) -> Num {
+        v.clone()
+    }
+}
+
+macro_rules! num_binop {
+    ($trait:ident, $method:ident, $op:ident) => {
+        impl<T: Into<Num>> $trait<T> for Num {
+            type Output = Num;
+            #[track_caller]
+            fn $method(self, rhs: T) -> Num {
+                Num::new(NumOp::$op, vec![self, rhs.into()], Span::caller())
+            }
+        }
+        impl $trait<Num> for f32 {
+            type Output = Num;
+            #[track_caller]
+            fn $method(self, rhs: Num) -> Num {
+                Num::new(NumOp::$op, vec![Num::constant(self), rhs], Span::caller())
+            }
+        }
+    };
+}
+num_binop!(Add, add, Add);
+num_binop!(Sub, sub, Sub);
+num_binop!(Mul, mul, Mul);
+num_binop!(Div, div, Div);
+
+impl Neg for Num {
+    type Output = Num;
+    #[track_caller]
+    fn neg(self) -> Num {
+        Num::new(NumOp::Neg, vec![self], Span::caller())
+    }
+}
+
+/// A two-component vector of [`Num`]s.
+#[derive(Clone, Debug)]
+pub struct V2 {
+    pub x: Num,
+    pub y: Num,
+}
+
+/// A three-component vector of [`Num`]s.
+#[derive(Clone, Debug)]
+pub struct V3 {
+    pub x: Num,
+    pub y: Num,
+    pub z: Num,
+}
+
+/// Builds a [`V2`].
+#[track_caller]
+pub fn vec2(x: impl Into<Num>, y: impl Into<Num>) -> V2 {
+    V2 {
+        x: x.into(),
+        y: y.into(),
+    }
+}
+
+/// Builds a [`V3`].
+#[track_caller]
+pub fn vec3(x: impl Into<Num>, y: impl Into<Num>, z: impl Into<Num>) -> V3 {
+    V3 {
+        x: x.into(),
+        y: y.into(),
+        z: z.into(),
+    }
+}
+
+impl V2 {
+    pub fn components(&self) -> [&Num; 2] {
+        [&self.x, &self.y]
+    }
+    pub fn as_const(&self) -> Option<glam::Vec2> {
+        Some(glam::vec2(self.x.as_const()?, self.y.as_const()?))
+    }
+    fn map(self, mut f: impl FnMut(Num) -> Num) -> V2 {
+        V2 {
+            x: f(self.x),
+            y: f(self.y),
+        }
+    }
+    fn zip(self, o: V2, mut f: impl FnMut(Num, Num) -> Num) -> V2 {
+        V2 {
+            x: f(self.x, o.x),
+            y: f(self.y, o.y),
+        }
+    }
+}
+
+impl V3 {
+    pub fn components(&self) -> [&Num; 3] {
+        [&self.x, &self.y, &self.z]
+    }
+    pub fn as_const(&self) -> Option<glam::Vec3> {
+        Some(glam::vec3(
+            self.x.as_const()?,
+            self.y.as_const()?,
+            self.z.as_const()?,
+        ))
+    }
+    pub fn span(&self) -> Span {
+        self.x.span().join(self.z.span())
+    }
+    fn map(self, mut f: impl FnMut(Num) -> Num) -> V3 {
+        V3 {
+            x: f(self.x),
+            y: f(self.y),
+            z: f(self.z),
+        }
+    }
+    fn zip(self, o: V3, mut f: impl FnMut(Num, Num) -> Num) -> V3 {
+        V3 {
+            x: f(self.x, o.x),
+            y: f(self.y, o.y),
+            z: f(self.z, o.z),
+        }
+    }
+}
+
+impl From<glam::Vec3> for V3 {
+    #[track_caller]
+    fn from(v: glam::Vec3) -> V3 {
+        vec3(v.x, v.y, v.z)
+    }
+}
+impl From<[f32; 3]> for V3 {
+    #[track_caller]
+    fn from(v: [f32; 3]) -> V3 {
+        vec3(v[0], v[1], v[2])
+    }
+}
+impl From<glam::Vec2> for V2 {
+    #[track_caller]
+    fn from(v: glam::Vec2) -> V2 {
+        vec2(v.x, v.y)
+    }
+}
+impl From<[f32; 2]> for V2 {
+    #[track_caller]
+    fn from(v: [f32; 2]) -> V2 {
+        vec2(v[0], v[1])
+    }
+}
+
+macro_rules! vec_ops {
+    ($ty:ident) => {
+        impl Add for $ty {
+            type Output = $ty;
+            #[track_caller]
+            fn add(self, o: $ty) -> $ty {
+                self.zip(o, |a, b| a + b)
+            }
+        }
+        impl Sub for $ty {
+            type Output = $ty;
+            #[track_caller]
+            fn sub(self, o: $ty) -> $ty {
+                self.zip(o, |a, b| a - b)
+            }
+        }
+        impl Mul for $ty {
+            type Output = $ty;
+            #[track_caller]
+            fn mul(self, o: $ty) -> $ty {
+                self.zip(o, |a, b| a * b)
+            }
+        }
+        impl Div for $ty {
+            type Output = $ty;
+            #[track_caller]
+            fn div(self, o: $ty) -> $ty {
+                self.zip(o, |a, b| a / b)
+            }
+        }
+        impl Mul<Num> for $ty {
+            type Output = $ty;
+            #[track_caller]
+            fn mul(self, s: Num) -> $ty {
+                self.map(|a| a * s.clone())
+            }
+        }
+        impl Mul<$ty> for Num {
+            type Output = $ty;
+            #[track_caller]
+            fn mul(self, v: $ty) -> $ty {
+                v.map(|a| self.clone() * a)
+            }
+        }
+        impl Div<Num> for $ty {
+            type Output = $ty;
+            #[track_caller]
+            fn div(self, s: Num) -> $ty {
+                self.map(|a| a / s.clone())
+            }
+        }
+        impl Neg for $ty {
+            type Output = $ty;
+            #[track_caller]
+            fn neg(self) -> $ty {
+                self.map(|a| -a)
+            }
+        }
+    };
+}
+vec_ops!(V2);
+vec_ops!(V3);

@@ -1,0 +1,251 @@
+//! Builds a Program one instruction at a time: type-checks, simplifies, folds constants and
+//! shares identical instructions (hash-consing).
+
+use std::collections::HashMap;
+
+use super::{Binary, Id, Inst, Param, Ty, Unary};
+use crate::eval::{Lanes, Value, apply};
+
+/// Why an instruction could not be added.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum FoldError {
+    /// Folding constants gave NaN or an infinity (naga rejects them in constant expressions).
+    NonFinite(&'static str),
+    /// Operand types do not fit the operation: a bug in lowering, reported rather than panicking.
+    Type(String),
+}
+
+#[derive(Default)]
+pub(crate) struct Builder {
+    pub(crate) insts: Vec<Inst>,
+    pub(crate) types: Vec<Ty>,
+    map: HashMap<Inst, Id>,
+    pub(crate) params: Vec<Param>,
+}
+
+impl Builder {
+    pub(crate) fn ty(&self, id: Id) -> Ty {
+        self.types[id.index()]
+    }
+
+    /// The lanes of a constant value (scalar, vector or bool), if it is one.
+    fn const_lanes(&self, id: Id) -> Option<Lanes<f32>> {
+        let scalar = |id: Id| match self.insts[id.index()] {
+            Inst::Const(bits) => Some(f32::from_bits(bits)),
+            _ => None,
+        };
+        match self.insts[id.index()] {
+            Inst::Const(bits) => Some([f32::from_bits(bits); 3]),
+            Inst::Bool(b) => Some([if b { 1.0 } else { 0.0 }; 3]),
+            Inst::Vec2(x, y) => {
+                let (x, y) = (scalar(x)?, scalar(y)?);
+                Some([x, y, y])
+            }
+            Inst::Vec3(x, y, z) => Some([scalar(x)?, scalar(y)?, scalar(z)?]),
+            _ => None,
+        }
+    }
+
+    pub(crate) fn const_scalar(&self, id: Id) -> Option<f32> {
+        match self.insts[id.index()] {
+            Inst::Const(bits) => Some(f32::from_bits(bits)),
+            _ => None,
+        }
+    }
+
+    fn is_const(&self, id: Id, value: f32) -> bool {
+        self.const_scalar(id) == Some(value)
+    }
+
+    fn type_of(&self, inst: &Inst) -> Result<Ty, FoldError> {
+        let ty = |id: Id| self.ty(id);
+        let numeric = |id: Id| ty(id) != Ty::Bool;
+        let bad = || FoldError::Type(format!("ill-typed instruction {inst:?}"));
+        Ok(match *inst {
+            Inst::Point => Ty::Vec3,
+            Inst::Const(_) | Inst::Param(_) => Ty::F32,
+            Inst::Bool(_) => Ty::Bool,
+            Inst::Vec2(x, y) if ty(x) == Ty::F32 && ty(y) == Ty::F32 => Ty::Vec2,
+            Inst::Vec3(x, y, z) if [x, y, z].iter().all(|&a| ty(a) == Ty::F32) => Ty::Vec3,
+            Inst::Extract(v, i) if numeric(v) && (i as usize) < ty(v).width() => Ty::F32,
+            Inst::Unary(Unary::Length, a) if numeric(a) => Ty::F32,
+            Inst::Unary(_, a) if numeric(a) => ty(a),
+            Inst::Binary(Binary::Lt, a, b) if ty(a) == Ty::F32 && ty(b) == Ty::F32 => Ty::Bool,
+            Inst::Binary(Binary::Dot, a, b) if numeric(a) && ty(a) == ty(b) => Ty::F32,
+            Inst::Binary(_, a, b) if numeric(a) && numeric(b) => {
+                let (wa, wb) = (ty(a).width(), ty(b).width());
+                if wa == wb || wa == 1 || wb == 1 {
+                    Ty::vector(wa.max(wb))
+                } else {
+                    return Err(bad());
+                }
+            }
+            Inst::Select {
+                if_false,
+                if_true,
+                cond,
+            } if ty(cond) == Ty::Bool && ty(if_false) == ty(if_true) && numeric(if_true) => {
+                ty(if_true)
+            }
+            _ => return Err(bad()),
+        })
+    }
+
+    /// Algebraic identities that return an existing value.
+    fn simplify(&mut self, inst: Inst, ty: Ty) -> Result<Option<Id>, FoldError> {
+        let same = |b: &Builder, id: Id| b.ty(id) == ty;
+        Ok(match inst {
+            Inst::Binary(Binary::Add, a, b) if self.is_const(b, 0.0) && same(self, a) => Some(a),
+            Inst::Binary(Binary::Add, a, b) if self.is_const(a, 0.0) && same(self, b) => Some(b),
+            Inst::Binary(Binary::Sub, a, b) if self.is_const(b, 0.0) && same(self, a) => Some(a),
+            Inst::Binary(Binary::Sub, a, b) if self.is_const(a, 0.0) && same(self, b) => {
+                Some(self.push(Inst::Unary(Unary::Neg, b))?)
+            }
+            Inst::Binary(Binary::Mul, a, b) if self.is_const(b, 1.0) && same(self, a) => Some(a),
+            Inst::Binary(Binary::Mul, a, b) if self.is_const(a, 1.0) && same(self, b) => Some(b),
+            Inst::Binary(Binary::Mul, a, b) if self.is_const(b, -1.0) && same(self, a) => {
+                Some(self.push(Inst::Unary(Unary::Neg, a))?)
+            }
+            Inst::Binary(Binary::Mul, a, b) if self.is_const(a, -1.0) && same(self, b) => {
+                Some(self.push(Inst::Unary(Unary::Neg, b))?)
+            }
+            Inst::Binary(Binary::Mul, a, b)
+                if ty == Ty::F32 && (self.is_const(a, 0.0) || self.is_const(b, 0.0)) =>
+            {
+                Some(self.push(Inst::constant(0.0))?)
+            }
+            Inst::Binary(Binary::Div, a, b) if self.is_const(b, 1.0) && same(self, a) => Some(a),
+            Inst::Binary(Binary::Sub, a, b) if a == b && ty == Ty::F32 => {
+                Some(self.push(Inst::constant(0.0))?)
+            }
+            Inst::Binary(Binary::Min | Binary::Max, a, b) if a == b => Some(a),
+            Inst::Unary(Unary::Neg, a) => match self.insts[a.index()] {
+                Inst::Unary(Unary::Neg, x) => Some(x),
+                _ => None,
+            },
+            Inst::Unary(Unary::Abs, a) => match self.insts[a.index()] {
+                Inst::Unary(Unary::Abs, _) => Some(a),
+                Inst::Unary(Unary::Neg, x) => Some(self.push(Inst::Unary(Unary::Abs, x))?),
+                _ => None,
+            },
+            Inst::Extract(v, i) => match self.insts[v.index()] {
+                Inst::Vec2(x, y) => Some([x, y][i as usize]),
+                Inst::Vec3(x, y, z) => Some([x, y, z][i as usize]),
+                _ => None,
+            },
+            Inst::Vec3(x, y, z) => match [x, y, z].map(|c| self.insts[c.index()]) {
+                [
+                    Inst::Extract(v, 0),
+                    Inst::Extract(w, 1),
+                    Inst::Extract(u, 2),
+                ] if v == w && w == u && self.ty(v) == Ty::Vec3 => Some(v),
+                _ => None,
+            },
+            Inst::Select {
+                if_false,
+                if_true,
+                cond,
+            } => match self.insts[cond.index()] {
+                _ if if_false == if_true => Some(if_true),
+                Inst::Bool(true) => Some(if_true),
+                Inst::Bool(false) => Some(if_false),
+                _ => None,
+            },
+            _ => None,
+        })
+    }
+
+    /// Evaluates an instruction whose operands are all constants.
+    fn fold(&mut self, inst: Inst, ty: Ty) -> Result<Option<Id>, FoldError> {
+        if matches!(inst, Inst::Const(_) | Inst::Bool(_)) {
+            return Ok(None);
+        }
+        if matches!(inst, Inst::Point | Inst::Param(_)) {
+            return Ok(None);
+        }
+        let mut lanes = Vec::new();
+        for a in inst.args() {
+            match self.const_lanes(a) {
+                Some(l) => lanes.push((a, l)),
+                None => return Ok(None),
+            }
+        }
+        // Vectors of constants are already in their folded form.
+        if matches!(inst, Inst::Vec2(..) | Inst::Vec3(..)) {
+            return Ok(None);
+        }
+        let get = |id: Id| {
+            lanes
+                .iter()
+                .find(|(a, _)| *a == id)
+                .map_or([0.0; 3], |(_, l)| *l)
+        };
+        let arg_width = inst.args().next().map_or(1, |a| self.ty(a).width());
+        let what = inst_name(&inst);
+        let value = apply::<f32>(
+            inst,
+            ty.width(),
+            arg_width,
+            get,
+            |id| get(id)[0] != 0.0,
+            &[0.0; 3],
+            &[],
+        );
+        let id = match value {
+            Value::Bool(b) => self.push(Inst::Bool(b))?,
+            Value::Num(l) => {
+                if l[..ty.width()].iter().any(|v| !v.is_finite()) {
+                    return Err(FoldError::NonFinite(what));
+                }
+                let c: Vec<Id> = l[..ty.width()]
+                    .iter()
+                    .map(|&v| self.push(Inst::constant(v)))
+                    .collect::<Result<_, _>>()?;
+                match ty {
+                    Ty::Vec2 => self.push(Inst::Vec2(c[0], c[1]))?,
+                    Ty::Vec3 => self.push(Inst::Vec3(c[0], c[1], c[2]))?,
+                    _ => c[0],
+                }
+            }
+        };
+        Ok(Some(id))
+    }
+
+    pub(crate) fn push(&mut self, inst: Inst) -> Result<Id, FoldError> {
+        if let Inst::Const(bits) = inst
+            && !f32::from_bits(bits).is_finite()
+        {
+            return Err(FoldError::NonFinite("constant"));
+        }
+        let ty = self.type_of(&inst)?;
+        if let Some(id) = self.simplify(inst, ty)? {
+            return Ok(id);
+        }
+        if let Some(id) = self.fold(inst, ty)? {
+            return Ok(id);
+        }
+        let inst = match inst {
+            Inst::Binary(op, a, b) if op.commutes() && b < a => Inst::Binary(op, b, a),
+            other => other,
+        };
+        if let Some(&id) = self.map.get(&inst) {
+            return Ok(id);
+        }
+        let id = Id(self.insts.len() as u32);
+        self.insts.push(inst);
+        self.types.push(ty);
+        self.map.insert(inst, id);
+        Ok(id)
+    }
+}
+
+fn inst_name(inst: &Inst) -> &'static str {
+    match inst {
+        Inst::Unary(Unary::Sqrt, _) => "square root",
+        Inst::Unary(_, _) => "operation",
+        Inst::Binary(Binary::Div, _, _) => "division",
+        Inst::Binary(Binary::Mul, _, _) => "multiplication",
+        Inst::Binary(Binary::Add | Binary::Sub, _, _) => "addition",
+        _ => "operation",
+    }
+}
