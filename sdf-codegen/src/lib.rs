@@ -1,1 +1,17 @@
+//! Backends of the SDF Program: WGSL text validated by naga.
+//!
+//! ```
+//! use sdf_dsl::prelude::*;
+//!
+//! let program = lower(&sphere(1.0)).unwrap();
+//! let wgsl = sdf_codegen::emit_scene(&program, &Default::default()).unwrap();
+//! assert!(wgsl.source.contains("fn sdf(p: vec3<f32>) -> f32"));
+//! ```
 
+mod error;
+mod validate;
+pub mod wgsl;
+
+pub use error::CodegenError;
+pub use validate::validate_wgsl;
+pub use wgsl::{SceneWgsl, UniformField, UniformLayout, WgslOptions, emit_scene};

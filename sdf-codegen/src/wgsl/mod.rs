@@ -1,0 +1,376 @@
+//! The WGSL backend: a scene's functions as straight-line WGSL.
+//!
+//! Every instruction of the Program becomes one `let` (constants, the point and parameters
+//! are written in place), so no expression nests more than a few levels however large the
+//! scene; naga's parser stops at depth 200. Only the parameters that the printed functions
+//! read become uniform fields, and a scene without parameters has no uniform at all (WGSL
+//! forbids empty structs). Every module is validated by naga before it is returned.
+
+mod gradient;
+mod names;
+
+use std::fmt::Write;
+
+use sdf_dsl::program::{Binary, Id, Inst, Program, Ty, Unary};
+
+use crate::{CodegenError, validate_wgsl};
+
+/// How the scene's functions are named and bound.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct WgslOptions {
+    /// Put in front of every generated name (`{prefix}sdf`, `{prefix}Params`, ...), to keep
+    /// them apart from the names of the shader they are included in.
+    pub prefix: String,
+    /// Bind group of the parameter uniform.
+    pub group: u32,
+    /// Binding of the parameter uniform within its group.
+    pub binding: u32,
+}
+
+impl Default for WgslOptions {
+    /// No prefix; parameters at `@group(1) @binding(0)` (group 0 belongs to the kernel).
+    fn default() -> WgslOptions {
+        WgslOptions {
+            prefix: String::new(),
+            group: 1,
+            binding: 0,
+        }
+    }
+}
+
+/// One field of the parameter uniform.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UniformField {
+    /// The parameter's name in the scene.
+    pub param: String,
+    /// Its index in [`Program::params`].
+    pub index: u32,
+    /// The field name in WGSL (the scene name unless WGSL reserves it).
+    pub wgsl_name: String,
+    /// Byte offset in the uniform buffer (every field is an f32).
+    pub offset: u32,
+    pub default: f32,
+}
+
+/// The layout of the parameter uniform struct.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UniformLayout {
+    pub struct_name: String,
+    pub var_name: String,
+    pub group: u32,
+    pub binding: u32,
+    pub fields: Vec<UniformField>,
+    /// Size of the buffer to bind: the fields rounded up to 16 bytes.
+    pub size: u32,
+}
+
+/// The scene's WGSL functions, validated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneWgsl {
+    pub source: String,
+    /// `fn {prefix}sdf(p: vec3<f32>) -> f32`: the signed distance.
+    pub sdf: String,
+    /// `fn {prefix}sdf_color(p: vec3<f32>) -> {prefix}Sample`: distance and surface colour.
+    pub sdf_color: String,
+    /// The struct `sdf_color` returns: `{ distance: f32, color: vec3<f32> }`.
+    pub sample: String,
+    /// `fn {prefix}sdf_grad(p: vec3<f32>) -> vec4<f32>`: the gradient (xyz) and distance (w),
+    /// by forward-mode differentiation of the Program.
+    pub sdf_grad: String,
+    /// The parameter uniform, if the scene reads any parameter.
+    pub uniforms: Option<UniformLayout>,
+}
+
+/// Prints the scene's functions and validates them with naga.
+pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl, CodegenError> {
+    if !names::is_prefix(&options.prefix) {
+        return Err(CodegenError::BadPrefix(options.prefix.clone()));
+    }
+    let p = &options.prefix;
+    let out = program.outputs();
+    let uniforms = uniform_layout(program, &[out.distance, out.color], options);
+    let printer = Printer {
+        program,
+        uniforms: uniforms.as_ref(),
+    };
+    let (sdf, sdf_color, sdf_grad, sample) = (
+        format!("{p}sdf"),
+        format!("{p}sdf_color"),
+        format!("{p}sdf_grad"),
+        format!("{p}Sample"),
+    );
+
+    let mut src = String::new();
+    src.push_str(&header(
+        &sdf,
+        &sdf_color,
+        &sdf_grad,
+        &sample,
+        uniforms.as_ref(),
+    ));
+    if let Some(u) = &uniforms {
+        writeln!(src, "struct {} {{", u.struct_name).unwrap();
+        for f in &u.fields {
+            writeln!(src, "    {}: f32,", f.wgsl_name).unwrap();
+        }
+        writeln!(src, "}}\n").unwrap();
+        writeln!(
+            src,
+            "@group({}) @binding({}) var<uniform> {}: {};\n",
+            u.group, u.binding, u.var_name, u.struct_name
+        )
+        .unwrap();
+    }
+    writeln!(
+        src,
+        "struct {sample} {{\n    distance: f32,\n    color: vec3<f32>,\n}}\n"
+    )
+    .unwrap();
+
+    writeln!(src, "fn {sdf}(p: vec3<f32>) -> f32 {{").unwrap();
+    printer.body(&mut src, &[out.distance]);
+    writeln!(src, "    return {};\n}}\n", printer.operand(out.distance)).unwrap();
+
+    writeln!(src, "fn {sdf_color}(p: vec3<f32>) -> {sample} {{").unwrap();
+    printer.body(&mut src, &[out.distance, out.color]);
+    writeln!(
+        src,
+        "    return {sample}({}, {});\n}}\n",
+        printer.operand(out.distance),
+        printer.operand(out.color)
+    )
+    .unwrap();
+
+    writeln!(src, "fn {sdf_grad}(p: vec3<f32>) -> vec4<f32> {{").unwrap();
+    gradient::body(&printer, &mut src, out.distance);
+    writeln!(src, "}}").unwrap();
+
+    validate_wgsl(&src)?;
+    Ok(SceneWgsl {
+        source: src,
+        sdf,
+        sdf_color,
+        sample,
+        sdf_grad,
+        uniforms,
+    })
+}
+
+fn header(
+    sdf: &str,
+    sdf_color: &str,
+    sdf_grad: &str,
+    sample: &str,
+    uniforms: Option<&UniformLayout>,
+) -> String {
+    let mut h = String::from("// Generated by sdf-codegen from an SDF scene. Functions:\n");
+    writeln!(
+        h,
+        "//   {sdf}(p: vec3<f32>) -> f32              signed distance"
+    )
+    .unwrap();
+    writeln!(
+        h,
+        "//   {sdf_color}(p: vec3<f32>) -> {sample}    distance and surface colour"
+    )
+    .unwrap();
+    writeln!(
+        h,
+        "//   {sdf_grad}(p: vec3<f32>) -> vec4<f32>   gradient (xyz) and distance (w)"
+    )
+    .unwrap();
+    match uniforms {
+        None => h.push_str("// Bindings: none (the scene has no runtime parameters).\n"),
+        Some(u) => {
+            writeln!(
+                h,
+                "// Bindings: @group({}) @binding({}) var<uniform> {}: {} ({} bytes):",
+                u.group, u.binding, u.var_name, u.struct_name, u.size
+            )
+            .unwrap();
+            for f in &u.fields {
+                writeln!(
+                    h,
+                    "//   offset {:>3}: {}: f32 (parameter `{}`, default {:?})",
+                    f.offset, f.wgsl_name, f.param, f.default
+                )
+                .unwrap();
+            }
+        }
+    }
+    h.push('\n');
+    h
+}
+
+fn uniform_layout(program: &Program, roots: &[Id], options: &WgslOptions) -> Option<UniformLayout> {
+    let used = program.params_used(roots);
+    if used.is_empty() {
+        return None;
+    }
+    let mut fields: Vec<UniformField> = Vec::new();
+    for (slot, &index) in used.iter().enumerate() {
+        let param = &program.params()[index as usize];
+        let mut name = names::field_name(&param.name);
+        // Two parameters may sanitise to the same name: keep fields distinct.
+        while fields.iter().any(|f| f.wgsl_name == name) {
+            name = format!("{name}_{index}");
+        }
+        fields.push(UniformField {
+            param: param.name.clone(),
+            index,
+            wgsl_name: name,
+            offset: 4 * slot as u32,
+            default: param.default,
+        });
+    }
+    let size = (4 * fields.len() as u32).div_ceil(16) * 16;
+    Some(UniformLayout {
+        struct_name: format!("{}Params", options.prefix),
+        var_name: format!("{}params", options.prefix),
+        group: options.group,
+        binding: options.binding,
+        fields,
+        size,
+    })
+}
+
+/// `f32` constants as WGSL literals: Rust's shortest round-trip form, which WGSL reads back to
+/// the same f32 (`1.0`, `0.1`, `1e-30`), negatives parenthesised.
+pub(crate) fn literal(v: f32) -> String {
+    let s = format!("{v:?}");
+    if v < 0.0 { format!("({s})") } else { s }
+}
+
+const TAU: f32 = std::f32::consts::TAU;
+
+/// Prints values of one Program.
+pub(crate) struct Printer<'a> {
+    pub(crate) program: &'a Program,
+    uniforms: Option<&'a UniformLayout>,
+}
+
+impl Printer<'_> {
+    /// Whether an instruction is written in place rather than bound with `let`.
+    pub(crate) fn is_inline(&self, id: Id) -> bool {
+        match self.program.inst(id) {
+            // Extraction reads a name (`v3.x`), so writing it in place nests nothing.
+            Inst::Point | Inst::Const(_) | Inst::Bool(_) | Inst::Param(_) | Inst::Extract(..) => {
+                true
+            }
+            Inst::Vec2(..) | Inst::Vec3(..) => self
+                .program
+                .inst(id)
+                .args()
+                .all(|a| self.program.const_value(a).is_some()),
+            _ => false,
+        }
+    }
+
+    /// The text that stands for a value.
+    pub(crate) fn operand(&self, id: Id) -> String {
+        match self.program.inst(id) {
+            Inst::Point => "p".into(),
+            Inst::Const(bits) => literal(f32::from_bits(bits)),
+            Inst::Bool(b) => b.to_string(),
+            Inst::Param(n) => {
+                let u = self
+                    .uniforms
+                    .expect("a program that reads parameters has a uniform");
+                let f = u
+                    .fields
+                    .iter()
+                    .find(|f| f.index == n)
+                    .expect("every used parameter has a field");
+                format!("{}.{}", u.var_name, f.wgsl_name)
+            }
+            _ if self.is_inline(id) => self.expr(id),
+            _ => format!("v{}", id.index()),
+        }
+    }
+
+    /// A lane of a value: the value itself for scalars (which broadcast).
+    pub(crate) fn lane(&self, id: Id, lane: usize) -> String {
+        match (self.program.ty(id), self.program.inst(id)) {
+            (Ty::F32 | Ty::Bool, _) => self.operand(id),
+            (_, Inst::Vec2(x, y)) if self.is_inline(id) => self.operand([x, y][lane]),
+            (_, Inst::Vec3(x, y, z)) if self.is_inline(id) => self.operand([x, y, z][lane]),
+            _ => format!("{}.{}", self.operand(id), ["x", "y", "z"][lane]),
+        }
+    }
+
+    /// An operand splatted to `width` lanes if it is a scalar used with a vector.
+    fn splat(&self, id: Id, width: usize) -> String {
+        if width > 1 && self.program.ty(id) == Ty::F32 {
+            format!("vec{width}<f32>({})", self.operand(id))
+        } else {
+            self.operand(id)
+        }
+    }
+
+    /// The range-reduced argument of sin and cos, exactly as the CPU evaluators compute it.
+    pub(crate) fn reduced(&self, a: &str) -> String {
+        format!(
+            "({a} - {} * round({a} * {}))",
+            literal(TAU),
+            literal(1.0 / TAU)
+        )
+    }
+
+    /// The expression of one instruction, over operands only.
+    pub(crate) fn expr(&self, id: Id) -> String {
+        let width = self.program.ty(id).width();
+        let o = |a: Id| self.operand(a);
+        match self.program.inst(id) {
+            Inst::Point | Inst::Const(_) | Inst::Bool(_) | Inst::Param(_) => o(id),
+            Inst::Vec2(x, y) => format!("vec2<f32>({}, {})", o(x), o(y)),
+            Inst::Vec3(x, y, z) => format!("vec3<f32>({}, {}, {})", o(x), o(y), o(z)),
+            Inst::Extract(v, i) => format!("{}.{}", o(v), ["x", "y", "z"][i as usize]),
+            Inst::Unary(op, a) => match op {
+                Unary::Neg => format!("-{}", o(a)),
+                Unary::Abs => format!("abs({})", o(a)),
+                Unary::Sqrt => format!("sqrt(max({}, {}))", o(a), self.zero(width)),
+                Unary::Sin => format!("sin{}", self.reduced(&o(a))),
+                Unary::Cos => format!("cos{}", self.reduced(&o(a))),
+                Unary::Round => format!("round({})", o(a)),
+                Unary::Sign => format!("sign({})", o(a)),
+                Unary::Length => format!("length({})", o(a)),
+            },
+            Inst::Binary(op, a, b) => {
+                let (sa, sb) = (self.splat(a, width), self.splat(b, width));
+                match op {
+                    Binary::Add => format!("{sa} + {sb}"),
+                    Binary::Sub => format!("{sa} - {sb}"),
+                    Binary::Mul => format!("{sa} * {sb}"),
+                    Binary::Div => format!("{sa} / {sb}"),
+                    Binary::Min => format!("min({sa}, {sb})"),
+                    Binary::Max => format!("max({sa}, {sb})"),
+                    Binary::Dot => format!("dot({}, {})", o(a), o(b)),
+                    Binary::Lt => format!("{} < {}", o(a), o(b)),
+                }
+            }
+            Inst::Select {
+                if_false,
+                if_true,
+                cond,
+            } => format!("select({}, {}, {})", o(if_false), o(if_true), o(cond)),
+        }
+    }
+
+    fn zero(&self, width: usize) -> String {
+        if width == 1 {
+            "0.0".into()
+        } else {
+            format!("vec{width}<f32>(0.0)")
+        }
+    }
+
+    /// `let` statements for every non-inline instruction that `roots` need.
+    pub(crate) fn body(&self, out: &mut String, roots: &[Id]) {
+        let live = self.program.live(roots);
+        for id in self.program.ids() {
+            if live[id.index()] && !self.is_inline(id) {
+                writeln!(out, "    let v{} = {};", id.index(), self.expr(id)).unwrap();
+            }
+        }
+    }
+}
