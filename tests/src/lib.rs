@@ -1,1 +1,9 @@
-//! Cross-crate tests live in `tests/`.
+//! Support for the cross-crate tests: a catalogue of scenes that covers every primitive and
+//! operation, a deterministic random source, independent references (surface sampling) and
+//! the conformance suite that every evaluator backend runs.
+
+pub mod catalogue;
+pub mod conformance;
+pub mod rng;
+pub mod surface;
+pub mod traced;

@@ -4,6 +4,7 @@
 //! disagree about what an instruction means. Scalars are stored broadcast to all three lanes,
 //! which makes the scalar-with-vector arithmetic of the Program free.
 
+mod bound;
 mod dual;
 mod interval;
 mod lane;
@@ -11,6 +12,7 @@ mod lane;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
+pub use bound::{Accuracy, Bounded, CpuF32, MaybeBool, WgslF32};
 pub use dual::Dual;
 pub use interval::{Interval, TriBool};
 pub use lane::{Lane, Real};
@@ -280,6 +282,15 @@ impl<R: Real> Evaluator<'_, Dual<R>> {
         let point = [0, 1, 2].map(|axis| Dual::variable(p[axis], axis));
         let d = self.eval_distance(point);
         (d.v, d.d)
+    }
+}
+
+impl<A: Accuracy> Evaluator<'_, Bounded<A>> {
+    /// The f64 value at `p` and a bound on the error of an f32 evaluation there (with the
+    /// accuracy `A`).
+    pub fn bounded(&mut self, p: Vec3) -> (f64, f64) {
+        let d = self.eval_distance(p.to_array().map(|c| Bounded::new(c as f64, 0.0)));
+        (d.v, d.e)
     }
 }
 

@@ -761,8 +761,14 @@ impl<'c> Lowerer<'c> {
                 let px = p.x().abs();
                 let q = cx.vec3(px, p.y(), p.z());
                 let sc = cx.vec2(sx, sy);
-                let k = cx.select((sy * px).gt(sx * p.y()), q.xy().dot(sc), q.xy().length());
-                let d = (q.dot2() + ra * ra - 2.0 * ra * k).sqrt() - rb;
+                // IQ's sqrt(p.p + ra^2 - 2 ra k), with the two choices of k written as the
+                // squared distances they are (to the end circle's centre, and to the ring's
+                // core): the same value without the cancellation near the core.
+                let z2 = p.z() * p.z();
+                let to_end = (q.xy() - sc * ra).dot2() + z2;
+                let ring = q.xy().length() - ra;
+                let to_core = ring * ring + z2;
+                let d = cx.select((sy * px).gt(sx * p.y()), to_end, to_core).sqrt() - rb;
                 let b = DVec3::new(rav + rbv, rav + rbv, rbv);
                 (
                     d,
