@@ -29,7 +29,11 @@
 //!   block [[1, s], [0, 1]] is (s + sqrt(s^2 + 4)) / 2, so with R the bounding radius of the
 //!   shape around Y and s = |k| R, L = L_child (s + sqrt(s^2 + 4)) / 2, valid inside the
 //!   bounding cylinder r <= R (outside it the shear grows without bound).
-//! - bend by k: the same with the bounding radius in the XY plane.
+//! - bend by k: the angle k x depends on a coordinate that is itself rotated, so this is not
+//!   a pure shear. With R(θ) the rotation, R(θ)^-1 J = [[1 - k y, 0], [k x, 1]] in the XY
+//!   plane = I + k [(-y, x), 0]: its norm is at most 1 + |k| r, attained at x = 0,
+//!   y = -r sign(k). With R the bounding radius in the XY plane, L = L_child (1 + |k| R),
+//!   valid inside that cylinder.
 //! - displacement adds g = a sin(fx) sin(fy) sin(fz), whose gradient norm is at most |a f|
 //!   (the sum of squared partials is multilinear in sin^2 and peaks at 1 on a vertex of the
 //!   cube): L = L_child + |a f|.
@@ -184,10 +188,16 @@ impl ShapeInfo {
         .settle()
     }
 
-    /// The Lipschitz factor of a twist or bend of size `k` over radius `r`.
-    pub fn shear_factor(k: f64, r: f64) -> f64 {
+    /// The Lipschitz factor of a twist of rate `k` within radius `r`: the norm of a shear of
+    /// size s = |k| r.
+    pub fn twist_factor(k: f64, r: f64) -> f64 {
         let s = (k * r).abs();
         (s + (s * s + 4.0).sqrt()) / 2.0
+    }
+
+    /// The Lipschitz factor of a bend of rate `k` within radius `r`.
+    pub fn bend_factor(k: f64, r: f64) -> f64 {
+        1.0 + (k * r).abs()
     }
 }
 

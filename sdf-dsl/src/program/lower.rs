@@ -637,7 +637,11 @@ impl<'c> Lowerer<'c> {
                 // Twist turns around Y; bend turns in the XY plane (around Z).
                 let axis = if twist { 1 } else { 2 };
                 let r = b.radius_around(axis);
-                info.lipschitz *= ShapeInfo::shear_factor(kv, r);
+                info.lipschitz *= if twist {
+                    ShapeInfo::twist_factor(kv, r)
+                } else {
+                    ShapeInfo::bend_factor(kv, r)
+                };
                 info.aabb = Some(if b.is_empty() {
                     b
                 } else if twist {
@@ -970,7 +974,15 @@ impl<'c> Lowerer<'c> {
                     cx.c(0.0),
                     a.min(b),
                 );
-                let d = ((d2 + q.z() * q.z()) / m2).sqrt() * q.z().max(-py).sign();
+                // IQ's formula measures to the four faces only (its sign is
+                // sign(max(q.z, -p.y)), which is sign(q.z) wherever p.y >= 0). Below the base
+                // plane the nearest point of the solid is on the base square (the solid
+                // projects into it), and inside, the base bounds the depth: add both.
+                let faces = ((d2 + q.z() * q.z()) / m2).sqrt() * q.z().sign();
+                let base = cx
+                    .vec3((ax - 0.5).max(0.0), py, (az - 0.5).max(0.0))
+                    .length();
+                let d = cx.select(py.lt(0.0), base, faces.max(-py));
                 let bx = Aabb::new(DVec3::new(-0.5, 0.0, -0.5), DVec3::new(0.5, hv, 0.5));
                 (d, ShapeInfo::primitive(Exact, Some(bx), XZ))
             }
