@@ -6,30 +6,37 @@
 //! derivative is zero (constants, parameters, rounding) get none, so nothing is computed for
 //! them.
 
-use std::fmt::Write;
-
 use sdf_dsl::program::{Binary, Id, Inst, Ty, Unary};
 
-use super::{Printer, literal};
+use super::chunk::Stmt;
+use super::{Printer, literal, wgsl_type};
 
 const ZERO: &str = "vec3<f32>(0.0)";
 
 /// Below this, the derivative of a square root (or length) is taken as zero, as `Dual` does.
 const TINY: f32 = 1e-30;
 
-pub(crate) fn body(printer: &Printer, out: &mut String, root: Id) {
+/// The statements of `sdf_grad` and the expression it returns.
+pub(crate) fn statements(printer: &mut Printer, root: Id) -> (Vec<Stmt>, String) {
+    printer.clear_inlining();
     let program = printer.program;
     let live = program.live(&[root]);
     // The text of d/dp of each lane of each value, `None` where it is zero. A lane that is
     // just another value's lane (extraction, vector construction, `x + 0`) is an alias, not
     // a new `let`.
     let mut grads: Vec<Option<Vec<Option<String>>>> = vec![None; program.len()];
+    let mut stmts = Vec::new();
     for id in program.ids() {
         if !live[id.index()] {
             continue;
         }
         if !printer.is_inline(id) {
-            writeln!(out, "    let v{} = {};", id.index(), printer.expr(id)).unwrap();
+            let ty = wgsl_type(program.ty(id)).into();
+            stmts.push(Stmt {
+                name: format!("v{}", id.index()),
+                ty,
+                text: printer.expr(id),
+            });
         }
         if program.ty(id) == Ty::Bool {
             continue;
@@ -47,24 +54,32 @@ pub(crate) fn body(printer: &Printer, out: &mut String, root: Id) {
             continue;
         }
         let name = format!("g{}", id.index());
-        let (text, named) = if width == 1 {
-            (lanes[0].clone().expect("checked"), vec![Some(name.clone())])
+        let (text, ty, named) = if width == 1 {
+            (
+                lanes[0].clone().expect("checked"),
+                "vec3<f32>".to_string(),
+                vec![Some(name.clone())],
+            )
         } else {
             let cols: Vec<String> = lanes
                 .iter()
                 .map(|l| l.clone().unwrap_or_else(|| ZERO.into()))
                 .collect();
             let named = (0..width).map(|j| Some(format!("{name}[{j}]"))).collect();
-            (format!("mat{width}x3<f32>({})", cols.join(", ")), named)
+            (
+                format!("mat{width}x3<f32>({})", cols.join(", ")),
+                format!("mat{width}x3<f32>"),
+                named,
+            )
         };
-        writeln!(out, "    let {name} = {text};").unwrap();
+        stmts.push(Stmt { name, ty, text });
         grads[id.index()] = Some(named);
     }
     let g = grads[root.index()]
         .as_ref()
         .and_then(|l| l[0].clone())
         .unwrap_or_else(|| ZERO.into());
-    writeln!(out, "    return vec4<f32>({g}, {});", printer.operand(root)).unwrap();
+    (stmts, format!("vec4<f32>({g}, {})", printer.operand(root)))
 }
 
 /// Whether a gradient text names a value (or a constant) rather than computing one.

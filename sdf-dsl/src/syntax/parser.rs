@@ -270,7 +270,9 @@ impl State {
     /// A scene: statements, then the shape.
     fn scene(&mut self, input: ParseStream) -> R<Shape> {
         let mut last: Option<(Value, Span2)> = None;
+        let mut last_statement = input.span();
         while !input.is_empty() {
+            last_statement = input.span();
             if let Some((value, span)) = last.take() {
                 // An expression was followed by more text without a `;`.
                 let _ = value;
@@ -298,13 +300,10 @@ impl State {
                     v.kind()
                 ),
             ),
-            None => {
-                let span = input.span();
-                self.err(
-                    span,
-                    "a scene must end with a shape (an expression without `;`)",
-                )
-            }
+            None => self.err(
+                last_statement,
+                "a scene must end with a shape (an expression without `;`)",
+            ),
         }
     }
 
@@ -592,8 +591,15 @@ impl State {
                 return Ok((value, whole));
             }
             let text = name.to_string();
-            if let Some(v) = self.env.get(&text) {
-                return Ok((v.clone(), name.span()));
+            if let Some(v) = self.env.get(&text).cloned() {
+                // A bound number is reported where it is used, not where it was bound.
+                let at = self.span(name.span());
+                let v = match v {
+                    Value::Num(n) => Value::Num(n.with_span(at)),
+                    Value::Vec(c) => Value::Vec(c.into_iter().map(|n| n.with_span(at)).collect()),
+                    other => other,
+                };
+                return Ok((v, name.span()));
             }
             if let Some((_, c)) = CONSTANTS.iter().find(|(n, _)| *n == text) {
                 let s = self.span(name.span());
@@ -725,6 +731,12 @@ impl State {
                 let Some(d) = default.as_const() else {
                     return self.err(span, "the default of `param(..)` must be a constant");
                 };
+                if !d.is_finite() {
+                    return self.err(
+                        span,
+                        format!("the default of parameter `{binding}` is not finite ({d})"),
+                    );
+                }
                 Value::Num(param_num(&binding, d, s))
             }
             "camera" => {
