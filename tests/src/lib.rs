@@ -5,5 +5,6 @@
 pub mod catalogue;
 pub mod conformance;
 pub mod rng;
+pub mod scenes;
 pub mod surface;
 pub mod traced;

@@ -11,7 +11,7 @@ use std::collections::HashMap;
 use std::fmt::Write;
 
 /// Statements per part function.
-pub(crate) const PART: usize = 96;
+pub(crate) const PART: usize = 32;
 
 /// One `let` of a straight-line function body.
 pub(crate) struct Stmt {

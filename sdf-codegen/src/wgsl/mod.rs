@@ -132,13 +132,25 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
     let body = printer.statements(&[out.distance], true);
     chunk::function(&mut src, &sdf, "f32", &body, &printer.operand(out.distance));
 
-    let body = printer.statements(&[out.distance, out.color], true);
-    let ret = format!(
-        "{sample}({}, {})",
-        printer.operand(out.distance),
-        printer.operand(out.color)
-    );
-    chunk::function(&mut src, &sdf_color, &sample, &body, &ret);
+    // Where the colour does not depend on the point (no `.color(..)` in the scene, or one
+    // colour for all of it), sdf_color reuses sdf instead of repeating its work.
+    let live = program.live(&[out.color]);
+    let color_varies = program
+        .ids()
+        .any(|id| live[id.index()] && program.inst(id) == Inst::Point);
+    if color_varies {
+        let body = printer.statements(&[out.distance, out.color], true);
+        let ret = format!(
+            "{sample}({}, {})",
+            printer.operand(out.distance),
+            printer.operand(out.color)
+        );
+        chunk::function(&mut src, &sdf_color, &sample, &body, &ret);
+    } else {
+        let body = printer.statements(&[out.color], true);
+        let ret = format!("{sample}({sdf}(p), {})", printer.operand(out.color));
+        chunk::function(&mut src, &sdf_color, &sample, &body, &ret);
+    }
 
     if let Some(name) = &sdf_grad {
         let (body, ret) = gradient::statements(&mut printer, out.distance);
@@ -243,7 +255,7 @@ pub(crate) fn literal(v: f32) -> String {
 const TAU: f32 = std::f32::consts::TAU;
 
 /// Values written in place of their single use nest at most this deep.
-const MAX_INLINE_DEPTH: u32 = 4;
+const MAX_INLINE_DEPTH: u32 = 6;
 
 /// Prints values of one Program.
 pub(crate) struct Printer<'a> {

@@ -53,8 +53,21 @@ impl Builder {
         }
     }
 
+    /// Whether `id` is a constant (scalar or vector) with every lane equal to `value`.
     fn is_const(&self, id: Id, value: f32) -> bool {
-        self.const_scalar(id) == Some(value)
+        let width = self.ty(id).width();
+        self.const_lanes(id)
+            .is_some_and(|l| self.ty(id) != Ty::Bool && l[..width].iter().all(|&v| v == value))
+    }
+
+    /// The constant zero of a numeric type.
+    fn zero(&mut self, ty: Ty) -> Result<Id, FoldError> {
+        let z = self.push(Inst::constant(0.0))?;
+        match ty {
+            Ty::Vec2 => self.push(Inst::Vec2(z, z)),
+            Ty::Vec3 => self.push(Inst::Vec3(z, z, z)),
+            _ => Ok(z),
+        }
     }
 
     fn type_of(&self, inst: &Inst) -> Result<Ty, FoldError> {
@@ -109,15 +122,11 @@ impl Builder {
             Inst::Binary(Binary::Mul, a, b) if self.is_const(a, -1.0) && same(self, b) => {
                 Some(self.push(Inst::Unary(Unary::Neg, b))?)
             }
-            Inst::Binary(Binary::Mul, a, b)
-                if ty == Ty::F32 && (self.is_const(a, 0.0) || self.is_const(b, 0.0)) =>
-            {
-                Some(self.push(Inst::constant(0.0))?)
+            Inst::Binary(Binary::Mul, a, b) if self.is_const(a, 0.0) || self.is_const(b, 0.0) => {
+                Some(self.zero(ty)?)
             }
             Inst::Binary(Binary::Div, a, b) if self.is_const(b, 1.0) && same(self, a) => Some(a),
-            Inst::Binary(Binary::Sub, a, b) if a == b && ty == Ty::F32 => {
-                Some(self.push(Inst::constant(0.0))?)
-            }
+            Inst::Binary(Binary::Sub, a, b) if a == b => Some(self.zero(ty)?),
             Inst::Binary(Binary::Min | Binary::Max, a, b) if a == b => Some(a),
             Inst::Unary(Unary::Neg, a) => match self.insts[a.index()] {
                 Inst::Unary(Unary::Neg, x) => Some(x),
