@@ -24,6 +24,11 @@ use crate::traced::{Traced, trace, trace_rounds};
 /// exempt: there the field is continuous only by symmetry, which intervals cannot see.
 pub const INTERVAL_TIGHTNESS: f64 = 16.0;
 
+/// `error <= tolerance`, false for NaN: a comparison that a NaN cannot pass.
+fn within(error: f64, tolerance: f64) -> bool {
+    error <= tolerance
+}
+
 /// A backend under test.
 pub trait Backend {
     const NAME: &'static str;
@@ -125,7 +130,7 @@ impl Backend for F32 {
             let q = f32_point(p);
             let d = f.distance(q) as f64;
             let (v, e) = b.bounded(q);
-            if !((d - v).abs() <= e + 1e-9 * (1.0 + v.abs())) {
+            if !within((d - v).abs(), e + 1e-9 * (1.0 + v.abs())) {
                 out.push(format!("at {q}: f32 {d} vs f64 {v}, bound {e:e}"));
             }
         }
@@ -148,7 +153,7 @@ impl Backend for F64 {
             let (v, e) = b.bounded(q);
             // The same computation in f64: it differs only by f64 rounding, which is the f32
             // bound scaled by 2^-29 (the ratio of the unit roundoffs).
-            if !((d - v).abs() <= e * 2f64.powi(-29) + 1e-12 * (1.0 + v.abs())) {
+            if !within((d - v).abs(), e * 2f64.powi(-29) + 1e-12 * (1.0 + v.abs())) {
                 out.push(format!("at {q}: f64 {d} vs reference {v}"));
             }
         }
@@ -194,7 +199,7 @@ impl Backend for Gradient {
             checked += 1;
             let (_, g) = g64.gradient(p.to_array());
             let g = DVec3::from_array(g);
-            if !((g - fd).length() <= 1e-4 * (1.0 + g.length())) {
+            if !within((g - fd).length(), 1e-4 * (1.0 + g.length())) {
                 out.push(format!("at {p}: gradient {g} vs finite differences {fd}"));
             }
             let q = p.as_vec3();
@@ -207,7 +212,7 @@ impl Backend for Gradient {
             let g32v = Vec3::from_array(g32v).as_dvec3();
             let (_, gq) = g64.gradient(q.as_dvec3().to_array());
             let gq = DVec3::from_array(gq);
-            if !((g32v - gq).length() <= 1e-3 * (1.0 + gq.length())) {
+            if !within((g32v - gq).length(), 1e-3 * (1.0 + gq.length())) {
                 out.push(format!("at {q}: f32 gradient {g32v} vs f64 gradient {gq}"));
             }
         }
@@ -268,7 +273,7 @@ impl Backend for Intervals {
                     if info.lipschitz > 0.0 {
                         worst = worst.max(ratio);
                     }
-                    if !(r.width() <= INTERVAL_TIGHTNESS * allowed + 1e-9) {
+                    if !within(r.width(), INTERVAL_TIGHTNESS * allowed + 1e-9) {
                         out.push(format!("at {p}: width {} on a cube of side {h} exceeds {INTERVAL_TIGHTNESS} x L x diameter = {}", r.width(), INTERVAL_TIGHTNESS * allowed));
                     }
                 }

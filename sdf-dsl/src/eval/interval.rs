@@ -67,7 +67,7 @@ impl Interval {
     fn sin_impl(self, phase: f64) -> Interval {
         // sin(x + phase); cos is sin shifted by pi/2.
         let (lo, hi) = (self.lo + phase, self.hi + phase);
-        if !(hi - lo < TAU) {
+        if (hi - lo).is_nan() || hi - lo >= TAU {
             return Interval::new(-1.0, 1.0);
         }
         let x = Interval::new(lo, hi);

@@ -234,7 +234,7 @@ impl<'c, T: IntoE<'c>> Div<T> for E<'c> {
         let o = o.into_e(self.cx);
         let lanes = constant_lanes(o);
         match lanes {
-            Some(l) if l.iter().any(|v| *v == 0.0) => {
+            Some(l) if l.contains(&0.0) => {
                 self.cx.fail(FoldError::NonFinite("division by zero"));
                 self
             }

@@ -231,8 +231,8 @@ impl<'c> Lowerer<'c> {
         let v = default_value(n);
         let bad = match rule {
             Rule::Any => None,
-            Rule::Positive if !(v > 0.0) => Some("positive"),
-            Rule::NonNegative if !(v >= 0.0) => Some("zero or positive"),
+            Rule::Positive if v.is_nan() || v <= 0.0 => Some("positive"),
+            Rule::NonNegative if v.is_nan() || v < 0.0 => Some("zero or positive"),
             _ => None,
         };
         if let Some(must) = bad {
