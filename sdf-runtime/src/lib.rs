@@ -22,3 +22,8 @@ pub mod prelude {
 /// The scene `sdf` renders when given none: the chapter's live raymarcher, a unit sphere at
 /// the origin seen from (0, 0, -3).
 pub const DEFAULT_SCENE: &str = include_str!("default.sdf");
+
+/// The README's Rust examples, compiled and run as doctests so that they stay true.
+#[doc = include_str!("../../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

@@ -1,7 +1,7 @@
 //! Builds a Program one instruction at a time: type-checks, simplifies, folds constants and
 //! shares identical instructions (hash-consing).
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::{Binary, Id, Inst, Param, Ty, Unary};
 use crate::eval::{Lanes, Value, apply};

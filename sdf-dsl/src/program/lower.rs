@@ -6,7 +6,7 @@
 //! up. Arguments are checked as they are lowered, and every error carries the span of the
 //! text (or Rust call) that caused it.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 use std::f64::consts::FRAC_PI_2;
 
 use glam::DVec3;
@@ -59,9 +59,9 @@ pub fn lower(shape: &Shape) -> Result<Program, LowerError> {
     let cx = Cx::new();
     let mut l = Lowerer {
         cx: &cx,
-        nums: HashMap::new(),
-        params: HashMap::new(),
-        memo: HashMap::new(),
+        nums: HashMap::default(),
+        params: HashMap::default(),
+        memo: HashMap::default(),
         infos: Vec::new(),
     };
     let root = l.shape(shape)?;
@@ -1041,7 +1041,10 @@ fn is_identifier(name: &str) -> bool {
 
 /// The value of a number with every parameter at its default (iteratively), in f64.
 pub(crate) fn default_value(n: &Num) -> f64 {
-    let mut values: HashMap<usize, f32> = HashMap::new();
+    if let Some(c) = n.as_const() {
+        return c as f64;
+    }
+    let mut values: HashMap<usize, f32> = HashMap::default();
     let mut stack = vec![(n, false)];
     while let Some((m, ready)) = stack.pop() {
         if values.contains_key(&m.key()) {
