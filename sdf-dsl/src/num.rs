@@ -80,9 +80,12 @@ impl NumOp {
 impl Num {
     pub fn new(op: NumOp, args: Vec<Num>, span: Span) -> Num {
         // Fold constants eagerly: only parameter expressions keep a tree.
-        if !args.is_empty() && args.iter().all(|a| a.as_const().is_some()) {
-            let values: Vec<f32> = args.iter().filter_map(Num::as_const).collect();
-            return Num::constant_at(op.fold(&values), span);
+        if !args.is_empty() && args.len() <= 2 && args.iter().all(|a| a.as_const().is_some()) {
+            let mut values = [0.0f32; 2];
+            for (v, a) in values.iter_mut().zip(&args) {
+                *v = a.as_const().unwrap_or(0.0);
+            }
+            return Num::constant_at(op.fold(&values[..args.len()]), span);
         }
         Num(Arc::new(NumNode { op, args, span }))
     }

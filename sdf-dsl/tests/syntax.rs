@@ -161,7 +161,7 @@ fn statements_and_structure() {
         "`||` and `&&` are not scene operators",
     );
     expect("sphere({ 1.0 })", 1, 8, "only allowed inside `sdf!{}`");
-    expect("sphere(\"1\")", 1, 8, "expected a number");
+    expect("sphere(\"1\")", 1, 8, "is not a number");
 }
 
 #[test]

@@ -51,6 +51,24 @@ fn the_generated_module_is_what_naga_accepts_and_nests_shallowly() {
 }
 
 #[test]
+fn repeated_shapes_become_one_helper_called_per_instance() {
+    let shapes = (1..=10).map(|i| {
+        box3(vec3(0.2, 0.3, 0.1 + i as f32 * 0.01))
+            .rotate_y(i as f32)
+            .translate(vec3(i as f32, 0.0, 0.0))
+    });
+    let out = wgsl(&lower(&union(shapes)).expect("lowers"));
+    assert_eq!(out.source.matches("fn sdf_h0(").count(), 1);
+    assert!(!out.source.contains("fn sdf_h1("), "{}", out.source);
+    assert_eq!(
+        out.source.matches("sdf_h0(p, ").count(),
+        10,
+        "{}",
+        out.source
+    );
+}
+
+#[test]
 fn only_used_parameters_become_uniform_fields() {
     let none = emit_scene(
         &lower(&sphere(1.0)).expect("lowers"),

@@ -10,8 +10,11 @@
 use std::collections::HashMap;
 use std::fmt::Write;
 
-/// Statements per part function.
+/// A part function ends after this many statements...
 pub(crate) const PART: usize = 32;
+/// ...or once its statements' text reaches this many bytes (a proxy for naga's expression
+/// count, which is what its cost grows with).
+pub(crate) const PART_BYTES: usize = 1200;
 
 /// One `let` of a straight-line function body.
 pub(crate) struct Stmt {
@@ -49,14 +52,50 @@ fn identifiers(text: &str) -> impl Iterator<Item = &str> {
 }
 
 /// Writes `fn {name}(p: vec3<f32>) -> {ret_ty}` computing `stmts` and returning `ret`.
-pub(crate) fn function(out: &mut String, name: &str, ret_ty: &str, stmts: &[Stmt], ret: &str) {
-    writeln!(out, "fn {name}(p: vec3<f32>) -> {ret_ty} {{").unwrap();
-    if stmts.len() <= PART {
-        for s in stmts {
-            writeln!(out, "    let {} = {};", s.name, s.text).unwrap();
+///
+/// Long bodies become part functions; if the calls of the parts are themselves too many, they
+/// are split again, level by level, so that no function grows with the scene.
+pub(crate) fn function(out: &mut String, name: &str, ret_ty: &str, stmts: Vec<Stmt>, ret: &str) {
+    let mut parts = String::new();
+    let mut body = stmts;
+    let mut level = 0;
+    loop {
+        let mut written = String::new();
+        let Some(calls) = split(&mut written, &format!("{name}_part{level}_"), &body, ret) else {
+            break;
+        };
+        // Keep a level only if it shrinks the body (not so if every value crosses every part).
+        if calls.len() >= body.len() {
+            break;
         }
-        writeln!(out, "    return {ret};\n}}\n").unwrap();
-        return;
+        parts.push_str(&written);
+        body = calls;
+        level += 1;
+    }
+    out.push_str(&parts);
+    writeln!(out, "fn {name}(p: vec3<f32>) -> {ret_ty} {{").unwrap();
+    for s in &body {
+        writeln!(out, "    let {} = {};", s.name, s.text).unwrap();
+    }
+    writeln!(out, "    return {ret};\n}}\n").unwrap();
+}
+
+/// Splits `stmts` into part functions named `{prefix}{n}` (written to `parts`) and returns
+/// the statements that call them; `None` if the statements fit in one function.
+fn split(parts: &mut String, prefix: &str, stmts: &[Stmt], ret: &str) -> Option<Vec<Stmt>> {
+    // Assign statements to parts.
+    let mut part_of = Vec::with_capacity(stmts.len());
+    let (mut part, mut count, mut bytes) = (0usize, 0usize, 0usize);
+    for s in stmts {
+        if count == PART || bytes >= PART_BYTES {
+            (part, count, bytes) = (part + 1, 0, 0);
+        }
+        part_of.push(part);
+        count += 1;
+        bytes += s.text.len();
+    }
+    if part == 0 {
+        return None;
     }
     let index: HashMap<&str, usize> = stmts
         .iter()
@@ -72,24 +111,25 @@ pub(crate) fn function(out: &mut String, name: &str, ret_ty: &str, stmts: &[Stmt
         r
     };
     let deps: Vec<Vec<usize>> = stmts.iter().map(|s| reads(&s.text)).collect();
-    let part = |i: usize| i / PART;
     let mut exported = vec![false; stmts.len()];
     for (j, d) in deps.iter().enumerate() {
         for &i in d {
-            exported[i] |= part(i) != part(j);
+            exported[i] |= part_of[i] != part_of[j];
         }
     }
     for i in reads(ret) {
         exported[i] = true;
     }
-    let mut parts = String::new();
-    let mut calls = String::new();
-    for c in 0..stmts.len().div_ceil(PART) {
-        let range = c * PART..((c + 1) * PART).min(stmts.len());
+    let mut calls = Vec::new();
+    let mut start = 0;
+    for c in 0..=part {
+        let end = start + part_of[start..].iter().take_while(|&&p| p == c).count();
+        let range = start..end;
+        start = end;
         let mut imports: Vec<usize> = range
             .clone()
             .flat_map(|j| deps[j].iter().copied())
-            .filter(|&i| part(i) < c)
+            .filter(|&i| part_of[i] < c)
             .collect();
         imports.sort_unstable();
         imports.dedup();
@@ -97,12 +137,7 @@ pub(crate) fn function(out: &mut String, name: &str, ret_ty: &str, stmts: &[Stmt
         if exports.is_empty() {
             continue;
         }
-        let (part_fn, part_ty) = (format!("{name}_part{c}"), format!("{name}_Part{c}"));
-        writeln!(parts, "struct {part_ty} {{").unwrap();
-        for &i in &exports {
-            writeln!(parts, "    {}: {},", stmts[i].name, stmts[i].ty).unwrap();
-        }
-        writeln!(parts, "}}\n").unwrap();
+        let part_fn = format!("{prefix}{c}");
         let params: Vec<String> = std::iter::once("p: vec3<f32>".to_string())
             .chain(
                 imports
@@ -110,25 +145,54 @@ pub(crate) fn function(out: &mut String, name: &str, ret_ty: &str, stmts: &[Stmt
                     .map(|&i| format!("{}: {}", stmts[i].name, stmts[i].ty)),
             )
             .collect();
+        let args: Vec<&str> = std::iter::once("p")
+            .chain(imports.iter().map(|&i| stmts[i].name.as_str()))
+            .collect();
+        let call = format!("{part_fn}({})", args.join(", "));
+        if let [only] = exports[..] {
+            // One value leaves the part: return it as it is.
+            let (name, ty) = (&stmts[only].name, &stmts[only].ty);
+            writeln!(parts, "fn {part_fn}({}) -> {ty} {{", params.join(", ")).unwrap();
+            for s in &stmts[range] {
+                writeln!(parts, "    let {} = {};", s.name, s.text).unwrap();
+            }
+            writeln!(parts, "    return {name};\n}}\n").unwrap();
+            calls.push(Stmt {
+                name: name.clone(),
+                ty: ty.clone(),
+                text: call,
+            });
+            continue;
+        }
+        let part_ty = format!("{part_fn}_out");
+        writeln!(parts, "struct {part_ty} {{").unwrap();
+        for &i in &exports {
+            writeln!(parts, "    {}: {},", stmts[i].name, stmts[i].ty).unwrap();
+        }
+        writeln!(parts, "}}\n").unwrap();
         writeln!(parts, "fn {part_fn}({}) -> {part_ty} {{", params.join(", ")).unwrap();
         for s in &stmts[range] {
             writeln!(parts, "    let {} = {};", s.name, s.text).unwrap();
         }
         let fields: Vec<&str> = exports.iter().map(|&i| stmts[i].name.as_str()).collect();
         writeln!(parts, "    return {part_ty}({});\n}}\n", fields.join(", ")).unwrap();
-        let args: Vec<&str> = std::iter::once("p")
-            .chain(imports.iter().map(|&i| stmts[i].name.as_str()))
-            .collect();
-        writeln!(calls, "    let part{c} = {part_fn}({});", args.join(", ")).unwrap();
-        for f in fields {
-            writeln!(calls, "    let {f} = part{c}.{f};").unwrap();
+        // The part's result is named after its function (unique, and never a value name).
+        let result = format!("{part_fn}_r");
+        calls.push(Stmt {
+            name: result.clone(),
+            ty: part_ty,
+            text: call,
+        });
+        for &i in &exports {
+            let f = &stmts[i].name;
+            calls.push(Stmt {
+                name: f.clone(),
+                ty: stmts[i].ty.clone(),
+                text: format!("{result}.{f}"),
+            });
         }
     }
-    // The parts go before the function that calls them.
-    let header_at = out.rfind(&format!("fn {name}(")).expect("just written");
-    out.insert_str(header_at, &parts);
-    out.push_str(&calls);
-    writeln!(out, "    return {ret};\n}}\n").unwrap();
+    Some(calls)
 }
 
 #[cfg(test)]

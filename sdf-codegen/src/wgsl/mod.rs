@@ -9,6 +9,7 @@
 mod chunk;
 mod gradient;
 mod names;
+mod outline;
 
 use std::fmt::Write;
 
@@ -129,8 +130,9 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
     .unwrap();
 
     let mut printer = Printer::new(program, uniforms.as_ref());
+    printer.outline(&mut src, p, out.distance);
     let body = printer.statements(&[out.distance], true);
-    chunk::function(&mut src, &sdf, "f32", &body, &printer.operand(out.distance));
+    chunk::function(&mut src, &sdf, "f32", body, &printer.operand(out.distance));
 
     // Where the colour does not depend on the point (no `.color(..)` in the scene, or one
     // colour for all of it), sdf_color reuses sdf instead of repeating its work.
@@ -139,22 +141,24 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
         .ids()
         .any(|id| live[id.index()] && program.inst(id) == Inst::Point);
     if color_varies {
+        // Colour needs the distances of every operand: printed in full, without helpers.
+        printer.clear_inlining();
         let body = printer.statements(&[out.distance, out.color], true);
         let ret = format!(
             "{sample}({}, {})",
             printer.operand(out.distance),
             printer.operand(out.color)
         );
-        chunk::function(&mut src, &sdf_color, &sample, &body, &ret);
+        chunk::function(&mut src, &sdf_color, &sample, body, &ret);
     } else {
         let body = printer.statements(&[out.color], true);
         let ret = format!("{sample}({sdf}(p), {})", printer.operand(out.color));
-        chunk::function(&mut src, &sdf_color, &sample, &body, &ret);
+        chunk::function(&mut src, &sdf_color, &sample, body, &ret);
     }
 
     if let Some(name) = &sdf_grad {
         let (body, ret) = gradient::statements(&mut printer, out.distance);
-        chunk::function(&mut src, name, "vec4<f32>", &body, &ret);
+        chunk::function(&mut src, name, "vec4<f32>", body, &ret);
     }
     src.truncate(src.trim_end().len() + 1);
 
@@ -264,6 +268,11 @@ pub(crate) struct Printer<'a> {
     /// For each value written in place of its only use (in the function being printed): its
     /// parenthesised text and how deep it nests.
     inlined: Vec<Option<(String, u32)>>,
+    /// Values computed by a call of an outlined helper: the call.
+    calls: Vec<Option<String>>,
+    /// Operands printed under another name: (instruction, operand position) to the name of a
+    /// helper's parameter, inside that helper.
+    arg_names: rustc_hash::FxHashMap<(Id, u8), String>,
 }
 
 impl<'a> Printer<'a> {
@@ -272,23 +281,68 @@ impl<'a> Printer<'a> {
             program,
             uniforms,
             inlined: vec![None; program.len()],
+            calls: vec![None; program.len()],
+            arg_names: Default::default(),
         }
     }
 
     /// Forgets the inlining of the last function printed: every value is named again.
     pub(crate) fn clear_inlining(&mut self) {
         self.inlined = vec![None; self.program.len()];
+        self.calls = vec![None; self.program.len()];
+    }
+
+    /// Prints the outlined helpers of the distance function and makes their instances calls.
+    fn outline(&mut self, out: &mut String, prefix: &str, root: Id) {
+        let program = self.program;
+        let live = program.live(&[root]);
+        let helpers = outline::find(program, &live);
+        for (n, helper) in helpers.iter().enumerate() {
+            let name = format!("{prefix}sdf_h{n}");
+            let first = &helper.instances[0];
+            let mut params = vec!["p: vec3<f32>".to_string()];
+            self.arg_names.clear();
+            for &(id, pos, k) in &helper.occurrences {
+                let slot = helper.param_of[k as usize];
+                if let Some(j) = slot {
+                    self.arg_names.insert((id, pos), format!("s{j}"));
+                }
+            }
+            for (j, &k) in helper.params.iter().enumerate() {
+                params.push(format!("s{j}: {}", wgsl_type(program.ty(first.slots[k]))));
+            }
+            let body = self.statements(&[first.output], true);
+            writeln!(out, "fn {name}({}) -> f32 {{", params.join(", ")).unwrap();
+            for s in &body {
+                writeln!(out, "    let {} = {};", s.name, s.text).unwrap();
+            }
+            writeln!(out, "    return {};\n}}\n", self.operand(first.output)).unwrap();
+            self.arg_names.clear();
+            for instance in &helper.instances {
+                let args: Vec<String> = std::iter::once("p".to_string())
+                    .chain(
+                        helper
+                            .params
+                            .iter()
+                            .map(|&k| self.operand(instance.slots[k])),
+                    )
+                    .collect();
+                self.calls[instance.output.index()] = Some(format!("{name}({})", args.join(", ")));
+            }
+        }
     }
 
     /// The statements that compute `roots`. With `inline`, a value used once is written in
     /// place of its use where that nests at most [`MAX_INLINE_DEPTH`] levels.
     pub(crate) fn statements(&mut self, roots: &[Id], inline: bool) -> Vec<Stmt> {
         let program = self.program;
-        let live = program.live(roots);
+        let order = self.schedule(roots);
         let mut uses = vec![0u32; program.len()];
-        for id in program.ids().filter(|id| live[id.index()]) {
-            for a in program.inst(id).args() {
-                uses[a.index()] += 1;
+        for &id in &order {
+            if self.calls[id.index()].is_none() {
+                for a in program.inst(id).args() {
+                    uses[a.index()] += 1;
+                }
             }
         }
         for r in roots {
@@ -296,8 +350,8 @@ impl<'a> Printer<'a> {
         }
         self.inlined = vec![None; program.len()];
         let mut stmts = Vec::new();
-        for id in program.ids() {
-            if !live[id.index()] || self.is_inline(id) {
+        for id in order {
+            if self.is_inline(id) {
                 continue;
             }
             let text = self.expr(id);
@@ -323,6 +377,38 @@ impl<'a> Printer<'a> {
             }
         }
         stmts
+    }
+
+    /// The instructions `roots` need, each after its operands and otherwise as close to its
+    /// first use as a depth-first walk puts it (so a union's running minimum is computed as
+    /// its operands come, not all at the end). Values computed by helper calls are leaves.
+    fn schedule(&self, roots: &[Id]) -> Vec<Id> {
+        let program = self.program;
+        let mut state = vec![0u8; program.len()]; // 0 new, 1 open, 2 done
+        let mut order = Vec::new();
+        for &root in roots {
+            let mut stack = vec![root];
+            while let Some(&id) = stack.last() {
+                match state[id.index()] {
+                    0 => {
+                        state[id.index()] = 1;
+                        if self.calls[id.index()].is_none() {
+                            let args: Vec<Id> = program.inst(id).args().collect();
+                            stack.extend(args.into_iter().rev().filter(|a| state[a.index()] == 0));
+                        }
+                    }
+                    1 => {
+                        state[id.index()] = 2;
+                        order.push(id);
+                        stack.pop();
+                    }
+                    _ => {
+                        stack.pop();
+                    }
+                }
+            }
+        }
+        order
     }
 
     /// Whether an instruction is written in place rather than bound with `let`.
@@ -376,15 +462,6 @@ impl<'a> Printer<'a> {
         }
     }
 
-    /// An operand splatted to `width` lanes if it is a scalar used with a vector.
-    fn splat(&self, id: Id, width: usize) -> String {
-        if width > 1 && self.program.ty(id) == Ty::F32 {
-            format!("vec{width}<f32>({})", self.operand(id))
-        } else {
-            self.operand(id)
-        }
-    }
-
     /// The range-reduced argument of sin and cos, exactly as the CPU evaluators compute it.
     pub(crate) fn reduced(&self, a: &str) -> String {
         format!(
@@ -396,25 +473,43 @@ impl<'a> Printer<'a> {
 
     /// The expression of one instruction, over operands only.
     pub(crate) fn expr(&self, id: Id) -> String {
+        if let Some(call) = &self.calls[id.index()] {
+            return call.clone();
+        }
         let width = self.program.ty(id).width();
-        let o = |a: Id| self.operand(a);
+        // Operand `pos` of this instruction (a helper renames some occurrences).
+        let o = |pos: u8, a: Id| match self.arg_names.get(&(id, pos)) {
+            Some(name) => name.clone(),
+            None => self.operand(a),
+        };
+        let splat = |pos: u8, a: Id| {
+            let text = o(pos, a);
+            if width > 1 && self.program.ty(a) == Ty::F32 {
+                format!("vec{width}<f32>({text})")
+            } else {
+                text
+            }
+        };
         match self.program.inst(id) {
-            Inst::Point | Inst::Const(_) | Inst::Bool(_) | Inst::Param(_) => o(id),
-            Inst::Vec2(x, y) => format!("vec2<f32>({}, {})", o(x), o(y)),
-            Inst::Vec3(x, y, z) => format!("vec3<f32>({}, {}, {})", o(x), o(y), o(z)),
-            Inst::Extract(v, i) => format!("{}.{}", o(v), ["x", "y", "z"][i as usize]),
-            Inst::Unary(op, a) => match op {
-                Unary::Neg => format!("-{}", o(a)),
-                Unary::Abs => format!("abs({})", o(a)),
-                Unary::Sqrt => format!("sqrt(max({}, {}))", o(a), self.zero(width)),
-                Unary::Sin => format!("sin{}", self.reduced(&o(a))),
-                Unary::Cos => format!("cos{}", self.reduced(&o(a))),
-                Unary::Round => format!("round({})", o(a)),
-                Unary::Sign => format!("sign({})", o(a)),
-                Unary::Length => format!("length({})", o(a)),
-            },
+            Inst::Point | Inst::Const(_) | Inst::Bool(_) | Inst::Param(_) => self.operand(id),
+            Inst::Vec2(x, y) => format!("vec2<f32>({}, {})", o(0, x), o(1, y)),
+            Inst::Vec3(x, y, z) => format!("vec3<f32>({}, {}, {})", o(0, x), o(1, y), o(2, z)),
+            Inst::Extract(v, i) => format!("{}.{}", o(0, v), ["x", "y", "z"][i as usize]),
+            Inst::Unary(op, a) => {
+                let a = o(0, a);
+                match op {
+                    Unary::Neg => format!("-{a}"),
+                    Unary::Abs => format!("abs({a})"),
+                    Unary::Sqrt => format!("sqrt(max({a}, {}))", self.zero(width)),
+                    Unary::Sin => format!("sin{}", self.reduced(&a)),
+                    Unary::Cos => format!("cos{}", self.reduced(&a)),
+                    Unary::Round => format!("round({a})"),
+                    Unary::Sign => format!("sign({a})"),
+                    Unary::Length => format!("length({a})"),
+                }
+            }
             Inst::Binary(op, a, b) => {
-                let (sa, sb) = (self.splat(a, width), self.splat(b, width));
+                let (sa, sb) = (splat(0, a), splat(1, b));
                 match op {
                     Binary::Add => format!("{sa} + {sb}"),
                     Binary::Sub => format!("{sa} - {sb}"),
@@ -422,15 +517,22 @@ impl<'a> Printer<'a> {
                     Binary::Div => format!("{sa} / {sb}"),
                     Binary::Min => format!("min({sa}, {sb})"),
                     Binary::Max => format!("max({sa}, {sb})"),
-                    Binary::Dot => format!("dot({}, {})", o(a), o(b)),
-                    Binary::Lt => format!("{} < {}", o(a), o(b)),
+                    Binary::Dot => format!("dot({}, {})", o(0, a), o(1, b)),
+                    Binary::Lt => format!("{} < {}", o(0, a), o(1, b)),
                 }
             }
             Inst::Select {
                 if_false,
                 if_true,
                 cond,
-            } => format!("select({}, {}, {})", o(if_false), o(if_true), o(cond)),
+            } => {
+                format!(
+                    "select({}, {}, {})",
+                    o(0, if_false),
+                    o(1, if_true),
+                    o(2, cond)
+                )
+            }
         }
     }
 

@@ -17,7 +17,7 @@ pub use analysis::{Aabb, Exactness, ShapeInfo};
 pub use lower::{LowerError, LowerErrorKind, lower};
 
 /// Index of an instruction (and of the value it produces) in a [`Program`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Id(pub(crate) u32);
 
 impl Id {

@@ -9,7 +9,7 @@ use std::collections::HashMap;
 
 use proc_macro2::{Span as Span2, TokenStream};
 use syn::parse::{ParseBuffer, ParseStream, Parser};
-use syn::{Ident, LitFloat, LitInt, Token};
+use syn::{Ident, Token};
 
 use super::error::{ParseError, span_of};
 use crate::num::{Num, NumOp, V2, V3};
@@ -530,7 +530,9 @@ impl State {
     }
 
     fn primary(&mut self, input: ParseStream) -> R<(Value, Span2)> {
-        if input.peek(LitFloat) || input.peek(LitInt) {
+        // A literal, looked at through the cursor: syn's `peek(LitFloat)` parses the token
+        // text on every call, which dominated parsing.
+        if input.cursor().literal().is_some() {
             let lit: proc_macro2::Literal = input.parse().map_err(|e| self.syn_error(e))?;
             let span = lit.span();
             let text = lit.to_string();
