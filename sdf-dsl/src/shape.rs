@@ -249,6 +249,11 @@ impl Shape {
         Arc::as_ptr(&self.0) as usize
     }
 
+    /// Whether more than one handle points at this node (so it may be met twice).
+    pub(crate) fn is_shared(&self) -> bool {
+        Arc::strong_count(&self.0) > 1
+    }
+
     /// Number of nodes of the tree (shared subtrees counted each time they appear).
     pub fn node_count(&self) -> usize {
         let mut count = 0;

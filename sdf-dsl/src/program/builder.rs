@@ -172,16 +172,16 @@ impl Builder {
         if matches!(inst, Inst::Point | Inst::Param(_)) {
             return Ok(None);
         }
-        let mut lanes = Vec::new();
-        for a in inst.args() {
-            match self.const_lanes(a) {
-                Some(l) => lanes.push((a, l)),
-                None => return Ok(None),
-            }
-        }
         // Vectors of constants are already in their folded form.
         if matches!(inst, Inst::Vec2(..) | Inst::Vec3(..)) {
             return Ok(None);
+        }
+        let mut lanes = [(Id::default(), [0.0f32; 3]); 3];
+        for (slot, a) in lanes.iter_mut().zip(inst.args()) {
+            match self.const_lanes(a) {
+                Some(l) => *slot = (a, l),
+                None => return Ok(None),
+            }
         }
         let get = |id: Id| {
             lanes

@@ -133,6 +133,12 @@ impl<'c> Lowerer<'c> {
 
     /// Lowers a number (iteratively: parameter arithmetic can be deep).
     fn num(&mut self, n: &Num) -> Result<E<'c>, LowerError> {
+        // Most numbers are constants: no tree to walk.
+        if let Some(c) = n.as_const()
+            && c.is_finite()
+        {
+            return Ok(self.cx.c(c));
+        }
         let mut stack = vec![(n, false)];
         while let Some((m, ready)) = stack.pop() {
             if self.nums.contains_key(&m.key()) {
@@ -286,7 +292,9 @@ impl<'c> Lowerer<'c> {
         while let Some(task) = tasks.pop() {
             match task {
                 Task::Enter(s, p) => {
-                    if let Some(done) = self.memo.get(&(s.key(), p)) {
+                    if s.is_shared()
+                        && let Some(done) = self.memo.get(&(s.key(), p))
+                    {
                         values.push(done.clone());
                         continue;
                     }
@@ -304,8 +312,9 @@ impl<'c> Lowerer<'c> {
                     }
                 }
                 Task::Exit(s, p) => {
-                    let kids = values.split_off(values.len() - s.children().len());
-                    let l = self.combine(s, p, kids)?;
+                    let first = values.len() - s.children().len();
+                    let l = self.combine(s, p, &values[first..])?;
+                    values.truncate(first);
                     self.check(s.span())?;
                     self.finish(s, p, l, &mut values);
                 }
@@ -316,7 +325,10 @@ impl<'c> Lowerer<'c> {
 
     fn finish(&mut self, s: &Shape, p: Id, l: Lowered, values: &mut Vec<Lowered>) {
         self.infos.push((l.dist, l.info.clone()));
-        self.memo.insert((s.key(), p), l.clone());
+        // Only a subtree reachable twice can be met again.
+        if s.is_shared() {
+            self.memo.insert((s.key(), p), l.clone());
+        }
         values.push(l);
     }
 
@@ -442,7 +454,7 @@ impl<'c> Lowerer<'c> {
     }
 
     /// Combines the lowered children of a non-leaf shape.
-    fn combine(&mut self, s: &Shape, p: Id, kids: Vec<Lowered>) -> Result<Lowered, LowerError> {
+    fn combine(&mut self, s: &Shape, p: Id, kids: &[Lowered]) -> Result<Lowered, LowerError> {
         let cx = self.cx;
         let op = s.op();
         let p = self.e(p);
