@@ -25,7 +25,7 @@ pub mod syntax;
 
 pub use num::{Num, V2, V3, param, vec2, vec3};
 pub use program::{Program, lower};
-pub use scene::{Camera, Scene};
+pub use scene::{Camera, EmbeddedScene, Scene};
 pub use shape::Shape;
 pub use span::Span;
 pub use syntax::{ParseError, parse_scene};

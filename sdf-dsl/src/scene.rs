@@ -88,3 +88,13 @@ impl From<Shape> for Scene {
         Scene::new(shape)
     }
 }
+
+/// What `sdf!{}` gives: the scene, and its WGSL as the macro printed and naga validated it
+/// when the code was compiled.
+#[derive(Clone, Debug)]
+pub struct EmbeddedScene {
+    pub scene: Scene,
+    /// The scene's functions (`sdf`, `sdf_color`), as `sdf_codegen::emit_scene` prints them
+    /// with default options.
+    pub wgsl: &'static str,
+}

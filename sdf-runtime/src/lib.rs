@@ -1,5 +1,5 @@
 //! Runs SDF scenes. One dependency for users: the scene language ([`dsl`], with its prelude
-//! re-exported here) and the WGSL backend ([`codegen`]).
+//! re-exported here), the WGSL backend ([`codegen`]) and the [`sdf!`] macro.
 //!
 //! ```
 //! use sdf_runtime::prelude::*;
@@ -7,6 +7,18 @@
 //! let program = lower(&(sphere(1.0) | box3(vec3(0.5, 0.5, 0.5)).translate(vec3(1.2, 0.0, 0.0)))).unwrap();
 //! let wgsl = sdf_runtime::codegen::emit_scene(&program, &Default::default()).unwrap();
 //! assert!(wgsl.source.contains("fn sdf("));
+//! ```
+//!
+//! Scenes can also be embedded with [`sdf!`], checked while rustc compiles:
+//!
+//! ```
+//! let embedded = sdf_runtime::sdf! {
+//!     let r = param(0.8);
+//!     sphere(r) | box3(vec3(0.5, 0.5, 0.5)).translate(vec3(1.2, 0.0, 0.0))
+//! };
+//! assert!(embedded.wgsl.contains("fn sdf(p: vec3<f32>) -> f32"));
+//! let program = sdf_runtime::dsl::lower(&embedded.scene.shape).unwrap();
+//! assert_eq!(program.params()[0].name, "r");
 //! ```
 //!
 //! The GPU runtime (wgpu) is not built yet; the CPU raymarcher is [`dsl::march`].
@@ -27,3 +39,18 @@ pub const DEFAULT_SCENE: &str = include_str!("default.sdf");
 #[doc = include_str!("../../README.md")]
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
+
+/// Embeds a scene written in the scene language: parsed, lowered and printed to WGSL (which
+/// naga validates) while rustc compiles, with every fault a compile error at its tokens.
+/// Gives a [`dsl::EmbeddedScene`].
+#[macro_export]
+macro_rules! sdf {
+    ($($scene:tt)*) => {
+        $crate::__private::sdf_macro! { @ $crate::dsl ; $($scene)* }
+    };
+}
+
+#[doc(hidden)]
+pub mod __private {
+    pub use sdf_macros::sdf as sdf_macro;
+}

@@ -281,6 +281,19 @@ impl<'c> Lowerer<'c> {
         Ok((self.cx.vec3(x, y, z), DVec3::new(vx, vy, vz)))
     }
 
+    /// A vector argument that must not be zero (a rotation axis, a plane normal).
+    fn direction(&mut self, v: &V3, what: &str, op: &ShapeOp) -> Result<E<'c>, LowerError> {
+        let (e, value) = self.arg3(v, Rule::Any, what, op)?;
+        if value.length() == 0.0 {
+            return Err(error(
+                LowerErrorKind::OutOfRange,
+                v.span(),
+                format!("the {what} of `{}` is zero", op.name()),
+            ));
+        }
+        Ok(e)
+    }
+
     fn white(&self) -> Id {
         self.cx.vec3c([1.0; 3]).id
     }
@@ -376,14 +389,7 @@ impl<'c> Lowerer<'c> {
                 one(p - v)
             }
             Rotate { axis, angle } => {
-                let (k, kv) = self.arg3(axis, Rule::Any, "axis", op)?;
-                if kv.length() == 0.0 {
-                    return Err(error(
-                        LowerErrorKind::OutOfRange,
-                        axis.span(),
-                        "the rotation axis is zero",
-                    ));
-                }
+                let k = self.direction(axis, "axis", op)?;
                 let (a, _) = self.arg(angle, Rule::Any, "angle", op)?;
                 one(rotate_inverse(cx, p, k, a))
             }
@@ -891,14 +897,7 @@ impl<'c> Lowerer<'c> {
                 (d, ShapeInfo::primitive(Exact, Some(bx), XZ))
             }
             Plane { normal, offset } => {
-                let (n, nv) = self.arg3(normal, Rule::Any, "normal", op)?;
-                if nv.length() == 0.0 {
-                    return Err(error(
-                        LowerErrorKind::OutOfRange,
-                        normal.span(),
-                        "the normal of `plane` is zero",
-                    ));
-                }
+                let n = self.direction(normal, "normal", op)?;
                 let (h, _) = self.arg(offset, Rule::Any, "offset", op)?;
                 let n = n / n.length();
                 (p.dot(n) + h, ShapeInfo::primitive(Exact, None, [false; 3]))

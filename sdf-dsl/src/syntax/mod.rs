@@ -22,13 +22,11 @@ pub const MAX_NESTING: usize = 256;
 
 /// Parses scene text (the contents of a `.sdf` file).
 pub fn parse_scene(source: &str) -> Result<Scene, ParseError> {
-    parse_text(source)
-        .map(|p| p.scene)
-        .map_err(|mut errors| errors.remove(0))
+    parse_text(source).map_err(|mut errors| errors.remove(0))
 }
 
 /// Parses scene text, returning every error found (at least one on failure).
-pub fn parse_text(source: &str) -> Result<Parsed, Vec<ParseError>> {
+pub fn parse_text(source: &str) -> Result<Scene, Vec<ParseError>> {
     let tokens: TokenStream = source.parse().map_err(|e: proc_macro2::LexError| {
         vec![ParseError::at(
             error::span_of(e.span(), 0),
@@ -36,11 +34,25 @@ pub fn parse_text(source: &str) -> Result<Parsed, Vec<ParseError>> {
         )]
     })?;
     parse_tokens(tokens, false)
+        .map(|p| p.scene)
+        .map_err(|f| f.errors)
 }
 
 /// Parses a token stream (the body of `sdf!{}`). With `rust_blocks`, a braced Rust expression
 /// may stand for a number; it becomes a runtime parameter (see [`Parsed::rust_blocks`]).
-pub fn parse_tokens(tokens: TokenStream, rust_blocks: bool) -> Result<Parsed, Vec<ParseError>> {
-    prescan::check_nesting(&tokens, MAX_NESTING)?;
+pub fn parse_tokens(tokens: TokenStream, rust_blocks: bool) -> Result<Parsed, Failed> {
+    if let Err((span, message)) = prescan::check_nesting(&tokens, MAX_NESTING) {
+        return Err(Failed {
+            errors: vec![ParseError::at(error::span_of(span, 0), message)],
+            spans: vec![span],
+        });
+    }
     parser::parse(tokens, rust_blocks)
+}
+
+/// The faults of a token parse, with the span table their [`Span`](crate::Span)s index.
+#[derive(Debug)]
+pub struct Failed {
+    pub errors: Vec<ParseError>,
+    pub spans: Vec<proc_macro2::Span>,
 }

@@ -11,6 +11,7 @@ use proc_macro2::{Span as Span2, TokenStream};
 use syn::parse::{ParseBuffer, ParseStream, Parser};
 use syn::{Ident, Token};
 
+use super::Failed;
 use super::error::{ParseError, span_of};
 use crate::num::{Num, NumOp, V2, V3};
 use crate::scene::{Camera, Scene};
@@ -159,7 +160,7 @@ const METHODS: &[(&str, &[(&str, Kind)])] = &[
 
 const CONSTANTS: &[(&str, f32)] = &[("PI", std::f32::consts::PI), ("TAU", std::f32::consts::TAU)];
 
-pub(crate) fn parse(tokens: TokenStream, rust_blocks: bool) -> Result<Parsed, Vec<ParseError>> {
+pub(crate) fn parse(tokens: TokenStream, rust_blocks: bool) -> Result<Parsed, Failed> {
     let mut p = State {
         env: HashMap::new(),
         spans: Vec::new(),
@@ -172,17 +173,23 @@ pub(crate) fn parse(tokens: TokenStream, rust_blocks: bool) -> Result<Parsed, Ve
     };
     let result = (|input: ParseStream| Ok(p.scene(input))).parse2(tokens);
     let shape = match result {
-        Ok(Ok(shape)) if p.errors.is_empty() => shape,
-        Ok(Ok(_)) => return Err(p.errors),
+        Ok(Ok(shape)) if p.errors.is_empty() => Some(shape),
+        Ok(Ok(_)) => None,
         Ok(Err(e)) => {
             p.errors.push(e);
-            return Err(p.errors);
+            None
         }
         Err(e) => {
             let e = p.syn_error(e);
             p.errors.push(e);
-            return Err(p.errors);
+            None
         }
+    };
+    let Some(shape) = shape else {
+        return Err(Failed {
+            errors: p.errors,
+            spans: p.spans,
+        });
     };
     Ok(Parsed {
         scene: Scene {
@@ -300,6 +307,10 @@ impl State {
                     v.kind()
                 ),
             ),
+            // A last statement that failed was reported already: add nothing.
+            None if !self.errors.is_empty() => {
+                Ok(Shape::new(ShapeOp::Empty, Vec::new(), Span::default()))
+            }
             None => self.err(
                 last_statement,
                 "a scene must end with a shape (an expression without `;`)",

@@ -1,0 +1,3 @@
+fn main() {
+    let _ = sdf_macros::sdf! { sphere(0.0 / 0.0) };
+}

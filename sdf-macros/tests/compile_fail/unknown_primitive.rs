@@ -1,0 +1,3 @@
+fn main() {
+    let _ = sdf_macros::sdf! { sphre(1.0) };
+}

@@ -1,0 +1,3 @@
+fn main() {
+    let _ = sdf_macros::sdf! { box3(1.0) };
+}
