@@ -18,11 +18,12 @@ use crate::traced::{Traced, trace, trace_rounds};
 
 /// How much wider than the true range of the field (at most L times the cube's diameter)
 /// an interval may be. Interval arithmetic loses to the dependency problem (every `p.x` in a
-/// formula is treated as independent): the capped torus, `sqrt(p.p + ra^2 - 2 ra k)`, is the
-/// worst case of the catalogue (run with `SDF_REPORT_TIGHTNESS=1` to see each scene's).
-/// Boxes across which a `round` changes value (the cell boundaries of a repetition) are
-/// exempt: there the field is continuous only by symmetry, which intervals cannot see.
-pub const INTERVAL_TIGHTNESS: f64 = 16.0;
+/// formula is treated as independent); the worst scene of the catalogue is the hexagonal prism,
+/// at about 4.7 (run with `SDF_REPORT_TIGHTNESS=1 cargo test --test conformance -- --nocapture`
+/// to see each scene's). Boxes across which a `round` changes value (the cell boundaries of a
+/// repetition) are exempt: there the field is continuous only by symmetry, which intervals
+/// cannot see.
+pub const INTERVAL_TIGHTNESS: f64 = 8.0;
 
 /// `error <= tolerance`, false for NaN: a comparison that a NaN cannot pass.
 fn within(error: f64, tolerance: f64) -> bool {

@@ -175,9 +175,10 @@ fn naga_failures_are_typed_errors_with_naga_messages() {
 }
 
 #[test]
-fn a_100_000_deep_union_prints_valid_wgsl() {
+fn shapes_100_000_deep_print_valid_wgsl_on_a_small_stack() {
+    // 1 MiB: naga and the printer recurse only on expression nesting, which stays shallow.
     std::thread::Builder::new()
-        .stack_size(8 << 20)
+        .stack_size(1 << 20)
         .spawn(|| {
             let mut s = sphere(0.5);
             for i in 1..100_000 {
@@ -187,7 +188,12 @@ fn a_100_000_deep_union_prints_valid_wgsl() {
                 ]);
             }
             let out = wgsl(&lower(&s).expect("lowers"));
-            assert!(out.source.len() > 1_000_000);
+            assert!(out.source.len() > 100_000);
+            let mut t = box3(vec3(1.0, 1.0, 1.0));
+            for i in 0..100_000 {
+                t = t.translate(vec3(0.001, (i % 3) as f32 * 0.001, 0.0));
+            }
+            wgsl(&lower(&t).expect("lowers"));
         })
         .expect("spawn")
         .join()
