@@ -23,6 +23,8 @@
 //!
 //! The GPU runtime (wgpu) is not built yet; the CPU raymarcher is [`dsl::march`].
 
+pub mod gpu;
+
 pub use sdf_codegen as codegen;
 pub use sdf_dsl as dsl;
 

@@ -10,7 +10,8 @@
 
 use glam::{DVec3, Vec3};
 use sdf_dsl::Program;
-use sdf_dsl::eval::{Bounded, CpuF32, Dual, Interval, Tape};
+use sdf_dsl::eval::{Bounded, CpuF32, Dual, Interval, Tape, WgslF32};
+use sdf_runtime::gpu::Gpu;
 
 use crate::catalogue::Case;
 use crate::rng::Rng;
@@ -282,6 +283,49 @@ impl Backend for Intervals {
         }
         if std::env::var_os("SDF_REPORT_TIGHTNESS").is_some() {
             eprintln!("interval tightness {}: worst ratio {worst:.2}", case.name);
+        }
+        out
+    }
+}
+
+/// The GPU, opened once per test process. GPU tests never skip silently: without an adapter
+/// they fail with the cause (which names the package to install), unless `SDF_SKIP_GPU=1`.
+pub fn gpu() -> Option<&'static Gpu> {
+    static GPU: std::sync::OnceLock<Result<Gpu, String>> = std::sync::OnceLock::new();
+    if std::env::var("SDF_SKIP_GPU").is_ok_and(|v| v == "1") {
+        eprintln!("GPU tests skipped: SDF_SKIP_GPU=1");
+        return None;
+    }
+    match GPU.get_or_init(|| Gpu::new().map_err(|e| e.to_string())) {
+        Ok(gpu) => Some(gpu),
+        Err(e) => panic!("{e}"),
+    }
+}
+
+/// The scene's WGSL on the GPU (the point sampler), within the error bound that the WGSL
+/// specification's accuracy rules give for the same instruction sequence.
+pub struct GpuPoints;
+impl Backend for GpuPoints {
+    const NAME: &'static str = "gpu";
+    fn check(_: &Case, program: &Program, points: &[DVec3]) -> Vec<String> {
+        let Some(gpu) = gpu() else { return Vec::new() };
+        let q: Vec<Vec3> = points.iter().map(|p| f32_point(*p)).collect();
+        let distances = match gpu.sample(program, &q) {
+            Ok(d) => d,
+            Err(e) => return vec![format!("{e} (adapter {})", gpu.adapter())],
+        };
+        let tape = Tape::distance(program);
+        let mut b = tape.evaluator::<Bounded<WgslF32>>();
+        let mut out = Vec::new();
+        for (&p, &d) in q.iter().zip(&distances) {
+            let (v, e) = b.bounded(p);
+            let d = d as f64;
+            if !within((d - v).abs(), e + 1e-9 * (1.0 + v.abs())) {
+                out.push(format!(
+                    "at {p}: GPU {d} vs f64 {v}, bound {e:e} (adapter {})",
+                    gpu.adapter()
+                ));
+            }
         }
         out
     }

@@ -340,8 +340,15 @@ impl<'a> Printer<'a> {
         let mut uses = vec![0u32; program.len()];
         for &id in &order {
             if self.calls[id.index()].is_none() {
+                // An extraction is written out at every use of its own, so a vector read
+                // through one is never used "once": it keeps its name.
+                let weight = if matches!(program.inst(id), Inst::Extract(..)) {
+                    2
+                } else {
+                    1
+                };
                 for a in program.inst(id).args() {
-                    uses[a.index()] += 1;
+                    uses[a.index()] += weight;
                 }
             }
         }
@@ -413,6 +420,9 @@ impl<'a> Printer<'a> {
 
     /// Whether an instruction is written in place rather than bound with `let`.
     pub(crate) fn is_inline(&self, id: Id) -> bool {
+        if self.calls[id.index()].is_some() {
+            return false; // a helper call is computed once, by name
+        }
         match self.program.inst(id) {
             // Extraction reads a name (`v3.x`), so writing it in place nests nothing.
             Inst::Point | Inst::Const(_) | Inst::Bool(_) | Inst::Param(_) | Inst::Extract(..) => {

@@ -1,0 +1,156 @@
+//! The point sampler: the scene's `sdf` evaluated on the GPU at given points, so that the
+//! conformance suite of the CPU evaluators also runs against the WGSL backend.
+
+use glam::Vec3;
+use sdf_codegen::{WgslOptions, emit_scene};
+use sdf_dsl::Program;
+use wgpu::util::DeviceExt;
+
+use super::{Gpu, GpuError};
+
+/// Points per dispatch: 16 MiB of `vec4<f32>`, well inside the default 128 MiB storage
+/// binding, and a dispatch short enough for any driver's watchdog.
+const CHUNK: usize = 1 << 20;
+const WORKGROUP: u32 = 64;
+/// Workgroups per row of the two-dimensional dispatch (the limit per dimension is 65,535).
+const ROW: u32 = 1024;
+
+impl Gpu {
+    /// Distances of `program` at `points`, with its parameters at their defaults, computed by
+    /// the scene's WGSL on this GPU.
+    pub fn sample(&self, program: &Program, points: &[Vec3]) -> Result<Vec<f32>, GpuError> {
+        let options = WgslOptions {
+            prefix: "scene_".into(),
+            ..WgslOptions::default()
+        };
+        let scene = emit_scene(program, &options)?;
+        let kernel = format!(
+            "{}\n@group(0) @binding(0) var<storage, read> points: array<vec4<f32>>;\n\
+             @group(0) @binding(1) var<storage, read_write> distances: array<f32>;\n\n\
+             @compute @workgroup_size({WORKGROUP})\n\
+             fn main(@builtin(global_invocation_id) id: vec3<u32>) {{\n\
+             \x20   let i = id.y * {} + id.x;\n\
+             \x20   if i >= arrayLength(&distances) {{\n        return;\n    }}\n\
+             \x20   distances[i] = {}(points[i].xyz);\n}}\n",
+            scene.source,
+            ROW * WORKGROUP,
+            scene.sdf
+        );
+        sdf_codegen::validate_wgsl(&kernel)?;
+        let pipeline = self.checked(GpuError::Kernel, || {
+            let module = self
+                .device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("point sampler"),
+                    source: wgpu::ShaderSource::Wgsl(kernel.as_str().into()),
+                });
+            self.device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("point sampler"),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some("main"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+        })?;
+        let params = scene.uniforms.as_ref().map(|u| {
+            let mut bytes = vec![0u8; u.size as usize];
+            for f in &u.fields {
+                bytes[f.offset as usize..f.offset as usize + 4]
+                    .copy_from_slice(&f.default.to_le_bytes());
+            }
+            (
+                u.group,
+                self.device
+                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("parameters"),
+                        contents: &bytes,
+                        usage: wgpu::BufferUsages::UNIFORM,
+                    }),
+            )
+        });
+        let mut out = Vec::with_capacity(points.len());
+        for chunk in points.chunks(CHUNK) {
+            out.extend(self.sample_chunk(&pipeline, params.as_ref(), chunk)?);
+        }
+        Ok(out)
+    }
+
+    fn sample_chunk(
+        &self,
+        pipeline: &wgpu::ComputePipeline,
+        params: Option<&(u32, wgpu::Buffer)>,
+        points: &[Vec3],
+    ) -> Result<Vec<f32>, GpuError> {
+        let n = points.len();
+        if n == 0 {
+            return Ok(Vec::new());
+        }
+        let padded: Vec<[f32; 4]> = points.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect();
+        let size = (n * 4) as u64;
+        let (input, output, groups) = self.checked(GpuError::Runtime, || {
+            let input = self
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("points"),
+                    contents: bytemuck::cast_slice(&padded),
+                    usage: wgpu::BufferUsages::STORAGE,
+                });
+            let output = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("distances"),
+                size,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let entries = [
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: input.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: output.as_entire_binding(),
+                },
+            ];
+            let mut groups = vec![(
+                0,
+                self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("points"),
+                    layout: &pipeline.get_bind_group_layout(0),
+                    entries: &entries,
+                }),
+            )];
+            if let Some((group, buffer)) = params {
+                groups.push((
+                    *group,
+                    self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("parameters"),
+                        layout: &pipeline.get_bind_group_layout(*group),
+                        entries: &[wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: buffer.as_entire_binding(),
+                        }],
+                    }),
+                ));
+            }
+            (input, output, groups)
+        })?;
+        let workgroups = (n as u32).div_ceil(WORKGROUP);
+        self.checked(GpuError::Runtime, || {
+            let mut encoder = self.device.create_command_encoder(&Default::default());
+            {
+                let mut pass = encoder.begin_compute_pass(&Default::default());
+                pass.set_pipeline(pipeline);
+                for (index, group) in &groups {
+                    pass.set_bind_group(*index, group, &[]);
+                }
+                pass.dispatch_workgroups(workgroups.min(ROW), workgroups.div_ceil(ROW), 1);
+            }
+            self.queue.submit([encoder.finish()]);
+        })?;
+        let bytes = self.read(&output, size)?;
+        drop(input);
+        Ok(bytemuck::cast_slice(&bytes).to_vec())
+    }
+}
