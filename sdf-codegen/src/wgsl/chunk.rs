@@ -2,10 +2,11 @@
 //!
 //! naga's WGSL front end takes time quadratic in the number of expressions of one function
 //! (its typifier re-walks the expression arena), and drivers compile huge functions slowly
-//! too. So a function longer than [`PART`] statements becomes a chain of part functions: each
-//! takes the point and the earlier values it reads, and returns the values that later parts
-//! (or the result) read, in a struct. Values keep their names across parts, so statement text
-//! moves unchanged.
+//! too. So a function longer than [`PART`] statements (or [`PART_BYTES`] of text) becomes a
+//! chain of part functions: each takes the point and the earlier values it reads, and returns
+//! the values that later parts (or the result) read: the value itself if there is one, a
+//! struct otherwise. Values keep their names across parts, so statement text moves unchanged.
+//! If the calls are still too many, they are split the same way, level by level.
 
 use std::collections::HashMap;
 use std::fmt::Write;
