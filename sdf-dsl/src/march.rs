@@ -11,7 +11,7 @@
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
-use crate::eval::{Outputs, Tape};
+use crate::eval::{Tape, Wanted};
 use crate::program::Program;
 use crate::scene::Camera;
 
@@ -179,8 +179,8 @@ pub struct View {
 /// Renders on the CPU in f32, rows in parallel.
 pub fn render(program: &Program, view: &View) -> Render {
     // Marching and normals need the distance only; the colour is evaluated once per hit.
-    let distance = Tape::new(program, Outputs::Distance);
-    let colored = Tape::new(program, Outputs::DistanceAndColor);
+    let distance = Tape::new(program, Wanted::Distance);
+    let colored = Tape::new(program, Wanted::DistanceAndColor);
     let light = view.light.normalize();
     let (w, h) = (view.width, view.height);
     let pixels = (0..h)

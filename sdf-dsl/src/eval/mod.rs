@@ -120,7 +120,7 @@ pub(crate) fn apply<T: Lane>(
 
 /// Which outputs of the Program an evaluator computes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Outputs {
+pub enum Wanted {
     Distance,
     DistanceAndColor,
 }
@@ -136,11 +136,11 @@ pub struct Tape {
 }
 
 impl Tape {
-    pub fn new(program: &Program, outputs: Outputs) -> Tape {
+    pub fn new(program: &Program, wanted: Wanted) -> Tape {
         let out = program.outputs();
-        let roots = match outputs {
-            Outputs::Distance => vec![out.distance],
-            Outputs::DistanceAndColor => vec![out.distance, out.color],
+        let roots = match wanted {
+            Wanted::Distance => vec![out.distance],
+            Wanted::DistanceAndColor => vec![out.distance, out.color],
         };
         let (program, roots) = program.slice(&roots);
         let widths = program
@@ -162,7 +162,7 @@ impl Tape {
 
     /// Distance only.
     pub fn distance(program: &Program) -> Tape {
-        Tape::new(program, Outputs::Distance)
+        Tape::new(program, Wanted::Distance)
     }
 
     pub fn program(&self) -> &Program {
@@ -255,7 +255,7 @@ impl Evaluator<'_, f32> {
     pub fn distance(&mut self, p: Vec3) -> f32 {
         self.eval_distance(p.to_array())
     }
-    /// Distance and colour (the tape must have been made with [`Outputs::DistanceAndColor`]).
+    /// Distance and colour (the tape must have been made with [`Wanted::DistanceAndColor`]).
     pub fn distance_color(&mut self, p: Vec3) -> (f32, Vec3) {
         let mut out = self.eval(p.to_array());
         let d = out.next().expect("distance")[0];

@@ -29,7 +29,7 @@ impl Builder {
     }
 
     /// The lanes of a constant value (scalar, vector or bool), if it is one.
-    fn const_lanes(&self, id: Id) -> Option<Lanes<f32>> {
+    pub(crate) fn const_lanes(&self, id: Id) -> Option<Lanes<f32>> {
         let scalar = |id: Id| match self.insts[id.index()] {
             Inst::Const(bits) => Some(f32::from_bits(bits)),
             _ => None,

@@ -266,11 +266,9 @@ impl<'c> Neg for E<'c> {
     }
 }
 
-/// The lanes of a constant scalar or vector.
+/// The lanes of a constant scalar or vector (without adding instructions).
 fn constant_lanes(e: E<'_>) -> Option<Vec<f32>> {
     let w = e.ty().width();
-    if w == 1 {
-        return e.as_const().map(|c| vec![c]);
-    }
-    (0..w).map(|i| e.comp(i).as_const()).collect()
+    let lanes = e.cx.builder.borrow().const_lanes(e.id)?;
+    Some(lanes[..w].to_vec())
 }

@@ -412,7 +412,7 @@ impl<'c> Lowerer<'c> {
                 one(cx.vec3(c[0], c[1], c[2]))
             }
             Repeat { period } => {
-                let (c, cv) = self.arg3(period, Rule::NonNegative, "period", op)?;
+                let (c, _) = self.arg3(period, Rule::NonNegative, "period", op)?;
                 let q = [0, 1, 2].map(|i| {
                     let (pi, ci) = (p.comp(i), c.comp(i));
                     if ci.as_const() == Some(0.0) {
@@ -421,7 +421,6 @@ impl<'c> Lowerer<'c> {
                         pi - ci * (pi / ci).round()
                     }
                 });
-                let _ = cv;
                 one(cx.vec3(q[0], q[1], q[2]))
             }
             RepeatLimited { period, count } => {

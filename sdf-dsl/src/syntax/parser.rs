@@ -280,11 +280,6 @@ impl State {
         let mut last_statement = input.span();
         while !input.is_empty() {
             last_statement = input.span();
-            if let Some((value, span)) = last.take() {
-                // An expression was followed by more text without a `;`.
-                let _ = value;
-                return self.err(span, "expected `;` after this statement");
-            }
             match self.statement(input) {
                 Ok(Some(tail)) => last = Some(tail),
                 Ok(None) => {}
@@ -329,7 +324,9 @@ impl State {
             return Ok(None);
         }
         if input.peek(Token![let]) {
-            let kw: Token![let] = input.parse().map_err(|e| self.syn_error(e))?;
+            input
+                .parse::<Token![let]>()
+                .map_err(|e| self.syn_error(e))?;
             let name: Ident = input.parse().map_err(|e| self.syn_error(e))?;
             input.parse::<Token![=]>().map_err(|e| self.syn_error(e))?;
             self.binding = Some(name.to_string());
@@ -343,7 +340,6 @@ impl State {
                 let at = input.span();
                 return self.err(at, "expected `;` after `let`");
             }
-            let _ = kw;
             self.env.insert(name.to_string(), value);
             return Ok(None);
         }
