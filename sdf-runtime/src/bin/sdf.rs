@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use glam::Vec3;
-use sdf_dsl::march::{self, MarchSettings, Shading, View};
+use sdf_dsl::march::{self, Lighting, MarchSettings, Picture, Shading, View};
 use sdf_dsl::syntax::render_error;
 use sdf_dsl::{Camera, Program, Scene};
 
@@ -57,7 +57,22 @@ enum Command {
 enum ViewKind {
     Shaded,
     Basic,
+    Depth,
+    Normal,
     Steps,
+    Outcome,
+}
+
+impl ViewKind {
+    fn picture(self) -> Picture {
+        match self {
+            ViewKind::Shaded | ViewKind::Basic => Picture::Color,
+            ViewKind::Depth => Picture::Depth,
+            ViewKind::Normal => Picture::Normal,
+            ViewKind::Steps => Picture::Steps,
+            ViewKind::Outcome => Picture::Outcome,
+        }
+    }
 }
 
 #[derive(clap::Args)]
@@ -126,9 +141,12 @@ fn run(cli: Cli) -> Result<(), Failure> {
             common,
         } => {
             let (scene, program) = load(scene.as_deref())?;
+            let picture = view.picture();
             let view = view_of(&scene, view, &common)?;
-            let image = march::render(&program, &view);
-            let png = image::RgbImage::from_raw(image.width, image.height, image.rgb8())
+            let image = march::render::<f32>(&program, &view)
+                .map_err(|e| bad_input(format!("error: {e}")))?;
+            let rgb = image.rgb8(picture, view.settings.max_steps);
+            let png = image::RgbImage::from_raw(image.width, image.height, rgb)
                 .ok_or_else(|| Failure {
                     code: 3,
                     message: "the rendered image has the wrong size".into(),
@@ -235,13 +253,16 @@ fn view_of(scene: &Scene, kind: ViewKind, c: &Common) -> Result<View, Failure> {
             epsilon: c.eps,
             max_dist: c.max_dist,
         },
-        shading: match kind {
-            ViewKind::Shaded => Shading::Shaded,
-            ViewKind::Basic => Shading::Basic,
-            ViewKind::Steps => Shading::Steps,
+        lighting: Lighting {
+            shading: match kind {
+                ViewKind::Basic => Shading::Basic,
+                _ => Shading::Shaded,
+            },
+            ..Lighting::default()
         },
         width: c.width,
         height: c.height,
+        params: Vec::new(),
     })
 }
 

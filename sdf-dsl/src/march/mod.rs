@@ -1,0 +1,309 @@
+//! The CPU raymarcher: the chapter's camera, loop and shading on the Program, in f32 and f64.
+//!
+//! This is the mirror of the GPU kernel (`sdf_codegen::kernel`): the same camera, loop,
+//! normals, shading and constants ([`constants`]), so that every GPU pixel can be compared
+//! with a CPU one.
+//!
+//! - Camera: `getRayDir(uv, camPos, lookAt, zoom)` with world up (0, 1, 0); pixel (x, y)
+//!   counts from the top-left, and `uv = (fragCoord - 0.5 resolution) / resolution.y` with
+//!   GLSL's bottom-left `fragCoord = (x + 0.5, height - y - 0.5)`, so +y in uv is up.
+//! - Loop: `t = 0`; up to `max_steps` times: `d = sdf(ro + rd t)`; hit if `d < epsilon`,
+//!   miss if `t > max_dist`, else `t += d`. Running out of steps is the third outcome.
+//! - Shading: see [`Shading`] and [`shade`].
+
+mod float;
+mod picture;
+mod render;
+pub mod shade;
+
+pub use float::{Float, TINY};
+pub use picture::Picture;
+pub use render::{Field, Tapes, render, trace, trace_pixel};
+pub use shade::{Lighting, NormalMethod, Shading, Shadows};
+
+use glam::Vec3;
+
+use crate::scene::Camera;
+
+/// The constants the shading pins; the GPU kernel prints these same values.
+pub mod constants {
+    /// Step of the central-difference and tetrahedron normals.
+    pub const NORMAL_STEP: f32 = 0.001;
+    pub const AMBIENT: f32 = 0.1;
+    pub const DIFFUSE: f32 = 0.8;
+    pub const SPECULAR: f32 = 0.5;
+    /// Shadow rays start this many epsilons off the surface, along the normal.
+    pub const SHADOW_OFFSET: f32 = 10.0;
+    /// Penumbra sharpness of soft shadows (Quilez's `k`).
+    pub const SOFT_SHADOW_K: f32 = 8.0;
+    /// Ambient occlusion: samples along the normal at `AO_START + AO_SPAN i / (AO_SAMPLES-1)`.
+    pub const AO_SAMPLES: u32 = 5;
+    pub const AO_START: f32 = 0.01;
+    pub const AO_SPAN: f32 = 0.12;
+    /// Each further sample weighs this much less.
+    pub const AO_FALLOFF: f32 = 0.95;
+    pub const AO_STRENGTH: f32 = 3.0;
+    /// The basic shading's grey: `1 - BASIC_FADE t`.
+    pub const BASIC_FADE: f32 = 0.1;
+}
+
+/// The largest image side: past it an image is bad input, not an allocation attempt.
+pub const MAX_SIDE: u32 = 16384;
+
+/// The marching loop's knobs; the defaults are the chapter's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MarchSettings {
+    pub max_steps: u32,
+    pub epsilon: f32,
+    pub max_dist: f32,
+}
+
+impl Default for MarchSettings {
+    fn default() -> MarchSettings {
+        MarchSettings {
+            max_steps: 100,
+            epsilon: 0.001,
+            max_dist: 100.0,
+        }
+    }
+}
+
+/// How a ray ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Outcome {
+    Hit,
+    Miss,
+    /// The step budget ran out first.
+    Limit,
+}
+
+impl Outcome {
+    /// The code the GPU kernel writes.
+    pub fn code(self) -> u32 {
+        match self {
+            Outcome::Hit => 0,
+            Outcome::Miss => 1,
+            Outcome::Limit => 2,
+        }
+    }
+    pub fn from_code(code: u32) -> Option<Outcome> {
+        [Outcome::Hit, Outcome::Miss, Outcome::Limit]
+            .get(code as usize)
+            .copied()
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Hit => "hit",
+            Outcome::Miss => "miss",
+            Outcome::Limit => "limit",
+        }
+    }
+}
+
+/// One sample of a ray's march: where it was and the distance it read there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample<F = f32> {
+    pub t: F,
+    pub d: F,
+}
+
+/// The end of a march.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray<F = f32> {
+    pub outcome: Outcome,
+    pub t: F,
+    /// Marching steps (SDF evaluations of the loop).
+    pub steps: u32,
+}
+
+/// One ray's whole march.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trace<F: Float = f32> {
+    pub origin: F::V3,
+    pub dir: F::V3,
+    pub ray: Ray<F>,
+    pub samples: Vec<Sample<F>>,
+}
+
+/// What one pixel of a render holds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pixel<F: Float = f32> {
+    /// Unclamped; [`Render::rgb8`] clamps.
+    pub color: F::V3,
+    pub ray: Ray<F>,
+    /// The shading normal (zero on misses and with [`Shading::Basic`]).
+    pub normal: F::V3,
+    /// Every SDF evaluation for this pixel: marching, normals, colour, shadows, occlusion.
+    pub evaluations: u32,
+}
+
+/// A rendered image, rows from the top.
+#[derive(Clone, Debug)]
+pub struct Render<F: Float = f32> {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<Pixel<F>>,
+}
+
+impl<F: Float> Render<F> {
+    pub fn pixel(&self, x: u32, y: u32) -> &Pixel<F> {
+        &self.pixels[(y * self.width + x) as usize]
+    }
+}
+
+/// Why a view cannot be rendered.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ViewError {
+    #[error("the image size must be at least 1 x 1, got {0} x {1}")]
+    Empty(u32, u32),
+    #[error("the image size {0} x {1} is too large: at most {MAX_SIDE} on a side")]
+    TooLarge(u32, u32),
+    #[error("{0}")]
+    Camera(String),
+    #[error("{0}")]
+    Settings(String),
+}
+
+/// What to render and how.
+#[derive(Clone, Debug, PartialEq)]
+pub struct View {
+    pub camera: Camera,
+    /// Direction towards the light (normalised where it is used).
+    pub light: Vec3,
+    pub settings: MarchSettings,
+    pub lighting: Lighting,
+    pub width: u32,
+    pub height: u32,
+    /// Parameter values in [`Program::params`](crate::Program::params) order; missing ones
+    /// take their defaults.
+    pub params: Vec<f32>,
+}
+
+impl Default for View {
+    /// The chapter's live raymarcher at 800 x 600.
+    fn default() -> View {
+        View {
+            camera: Camera::default(),
+            light: default_light(),
+            settings: MarchSettings::default(),
+            lighting: Lighting::default(),
+            width: 800,
+            height: 600,
+            params: Vec::new(),
+        }
+    }
+}
+
+impl View {
+    pub fn sized(width: u32, height: u32) -> View {
+        View {
+            width,
+            height,
+            ..View::default()
+        }
+    }
+
+    /// Checks everything before any work or allocation.
+    pub fn validate(&self) -> Result<(), ViewError> {
+        let (w, h) = (self.width, self.height);
+        if w == 0 || h == 0 {
+            return Err(ViewError::Empty(w, h));
+        }
+        if w > MAX_SIDE || h > MAX_SIDE {
+            return Err(ViewError::TooLarge(w, h));
+        }
+        self.camera.validate().map_err(ViewError::Camera)?;
+        let s = &self.settings;
+        if !(s.epsilon > 0.0 && s.epsilon.is_finite()) {
+            return Err(ViewError::Settings(format!(
+                "epsilon must be positive and finite, got {}",
+                s.epsilon
+            )));
+        }
+        if !(s.max_dist > 0.0 && s.max_dist.is_finite()) {
+            return Err(ViewError::Settings(format!(
+                "the maximum distance must be positive and finite, got {}",
+                s.max_dist
+            )));
+        }
+        if s.max_steps == 0 {
+            return Err(ViewError::Settings(
+                "the step budget must be at least 1".into(),
+            ));
+        }
+        if !self.light.is_finite() || self.light.length_squared() <= TINY {
+            return Err(ViewError::Settings(
+                "the light direction must be finite and non-zero".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The light direction as the kernel receives it.
+    pub fn light_dir(&self) -> Vec3 {
+        self.light.normalize()
+    }
+}
+
+/// The default light direction (towards the light).
+pub fn default_light() -> Vec3 {
+    Vec3::new(1.0, 1.0, -1.0).normalize()
+}
+
+/// The uv of pixel (x, y) of a `width` x `height` image, as the chapter computes it.
+pub fn pixel_uv<F: Float>(x: u32, y: u32, width: u32, height: u32) -> [F; 2] {
+    let half = F::of(0.5);
+    let frag = [
+        F::of(x as f32) + half,
+        F::of(height as f32) - F::of(y as f32) - half,
+    ];
+    let res = [F::of(width as f32), F::of(height as f32)];
+    [
+        (frag[0] - half * res[0]) / res[1],
+        (frag[1] - half * res[1]) / res[1],
+    ]
+}
+
+/// The chapter's `getRayDir`.
+pub fn ray_dir<F: Float>(uv: [F; 2], camera: &Camera) -> F::V3 {
+    let position = F::from_vec3(camera.position);
+    let forward = F::normalize(F::from_vec3(camera.look_at) - position);
+    let up_world = F::vec(F::ZERO, F::ONE, F::ZERO);
+    let right = F::normalize(F::cross(up_world, forward));
+    let up = F::cross(forward, right);
+    F::normalize(right * uv[0] + up * uv[1] + forward * F::of(camera.zoom))
+}
+
+/// Marches one ray, calling `visit` with every sample.
+pub fn march<F: Float>(
+    mut sdf: impl FnMut(F::V3) -> F,
+    ro: F::V3,
+    rd: F::V3,
+    s: &MarchSettings,
+    mut visit: impl FnMut(Sample<F>),
+) -> Ray<F> {
+    let (epsilon, max_dist) = (F::of(s.epsilon), F::of(s.max_dist));
+    let mut t = F::ZERO;
+    for i in 0..s.max_steps {
+        let d = sdf(ro + rd * t);
+        visit(Sample { t, d });
+        let outcome = if d < epsilon {
+            Outcome::Hit
+        } else if t > max_dist {
+            Outcome::Miss
+        } else {
+            t = t + d;
+            continue;
+        };
+        return Ray {
+            outcome,
+            t,
+            steps: i + 1,
+        };
+    }
+    Ray {
+        outcome: Outcome::Limit,
+        t,
+        steps: s.max_steps,
+    }
+}

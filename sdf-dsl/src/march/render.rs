@@ -1,0 +1,141 @@
+//! Rendering and tracing on the CPU, rows in parallel.
+
+use rayon::prelude::*;
+
+use super::shade::shade;
+use super::{Float, Pixel, Render, Sample, Trace, View, ViewError, march, pixel_uv, ray_dir};
+use crate::eval::{Dual, Evaluator, Tape, Wanted};
+use crate::program::Program;
+
+/// The tapes a render evaluates: the distance alone (marching, normals, shadows) and the
+/// distance with the colour (once per hit).
+pub struct Tapes {
+    distance: Tape,
+    colored: Tape,
+}
+
+impl Tapes {
+    pub fn new(program: &Program) -> Tapes {
+        Tapes {
+            distance: Tape::new(program, Wanted::Distance),
+            colored: Tape::new(program, Wanted::DistanceAndColor),
+        }
+    }
+
+    pub fn field<F: Float>(&self, params: &[f32]) -> Field<'_, F> {
+        Field {
+            distance: self.distance.evaluator_with(params),
+            colored: self.colored.evaluator_with(params),
+            gradient: self.distance.evaluator_with(params),
+            evaluations: 0,
+        }
+    }
+}
+
+/// The scene's field in one precision, counting every evaluation.
+pub struct Field<'t, F: Float> {
+    distance: Evaluator<'t, F>,
+    colored: Evaluator<'t, F>,
+    gradient: Evaluator<'t, Dual<F>>,
+    /// Evaluations so far (of the distance, the colour or the gradient: one each).
+    pub evaluations: u32,
+}
+
+impl<F: Float> Field<'_, F> {
+    pub fn distance(&mut self, p: F::V3) -> F {
+        self.evaluations += 1;
+        self.distance.eval_distance(F::array(p))
+    }
+
+    /// The surface colour at `p`.
+    pub fn color(&mut self, p: F::V3) -> F::V3 {
+        self.evaluations += 1;
+        let mut out = self.colored.eval(F::array(p)).skip(1);
+        out.next().map_or(F::splat(F::ONE), |[r, g, b]| F::vec(r, g, b))
+    }
+
+    /// The gradient at `p`, by forward-mode differentiation.
+    pub fn gradient(&mut self, p: F::V3) -> F::V3 {
+        self.evaluations += 1;
+        let [x, y, z] = self.gradient.gradient(F::array(p)).1;
+        F::vec(x, y, z)
+    }
+}
+
+/// Renders `view` on the CPU in precision `F`.
+pub fn render<F: Float>(program: &Program, view: &View) -> Result<Render<F>, ViewError> {
+    view.validate()?;
+    let tapes = Tapes::new(program);
+    let (w, h) = (view.width, view.height);
+    let pixels = (0..h)
+        .into_par_iter()
+        .flat_map_iter(|y| {
+            let mut field = tapes.field::<F>(&view.params);
+            (0..w)
+                .map(move |x| pixel(&mut field, view, x, y))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    Ok(Render {
+        width: w,
+        height: h,
+        pixels,
+    })
+}
+
+/// One pixel, as the kernel computes it.
+pub fn pixel<F: Float>(field: &mut Field<F>, view: &View, x: u32, y: u32) -> Pixel<F> {
+    field.evaluations = 0;
+    let ro = F::from_vec3(view.camera.position);
+    let rd = ray_dir(pixel_uv::<F>(x, y, view.width, view.height), &view.camera);
+    let ray = march(|p| field.distance(p), ro, rd, &view.settings, |_| {});
+    let steps = field.evaluations;
+    debug_assert_eq!(steps, ray.steps);
+    let light = F::from_vec3(view.light_dir());
+    let (color, normal) = shade(field, &ray, ro, rd, light, &view.lighting, &view.settings);
+    Pixel {
+        color,
+        ray,
+        normal,
+        evaluations: field.evaluations,
+    }
+}
+
+/// The whole march of pixel (x, y) of `view`.
+pub fn trace_pixel<F: Float>(
+    program: &Program,
+    view: &View,
+    x: u32,
+    y: u32,
+) -> Result<Trace<F>, ViewError> {
+    view.validate()?;
+    if x >= view.width || y >= view.height {
+        return Err(ViewError::Settings(format!(
+            "pixel ({x}, {y}) is outside the {} x {} image",
+            view.width, view.height
+        )));
+    }
+    let rd = ray_dir(pixel_uv::<F>(x, y, view.width, view.height), &view.camera);
+    Ok(trace(program, F::from_vec3(view.camera.position), rd, view))
+}
+
+/// The whole march of the ray from `origin` along `dir` (normalised by the caller), with the
+/// settings and parameters of `view`.
+pub fn trace<F: Float>(program: &Program, origin: F::V3, dir: F::V3, view: &View) -> Trace<F> {
+    let tapes = Tapes::new(program);
+    let mut field = tapes.field::<F>(&view.params);
+    let mut samples = Vec::new();
+    let ray = march(
+        |p| field.distance(p),
+        origin,
+        dir,
+        &view.settings,
+        |s: Sample<F>| samples.push(s),
+    );
+    Trace {
+        origin,
+        dir,
+        ray,
+        samples,
+    }
+}
