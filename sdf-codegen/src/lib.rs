@@ -9,9 +9,11 @@
 //! ```
 
 mod error;
+pub mod kernel;
 mod validate;
 pub mod wgsl;
 
 pub use error::CodegenError;
+pub use kernel::{Kernel, KernelOptions, emit_kernel};
 pub use validate::validate_wgsl;
 pub use wgsl::{SceneWgsl, UniformField, UniformLayout, WgslOptions, emit_scene};

@@ -2,7 +2,6 @@
 
 use glam::{DVec3, Vec3};
 use sdf_dsl::march::Float;
-use sdf_dsl::eval::Real;
 use sdf_dsl::march::{
     self, Lighting, MarchSettings, NormalMethod, Outcome, Picture, Shading, Shadows, View,
     ViewError, pixel_uv, ray_dir,

@@ -1,0 +1,90 @@
+//! The raymarch kernel template: every combination of its options, on every scene of the
+//! catalogue, is WGSL that naga validates, and prints only what the lighting asks for.
+
+use sdf_codegen::kernel::{KernelOptions, emit_kernel};
+use sdf_dsl::march::{Lighting, NormalMethod, Shading, Shadows};
+use sdf_tests::catalogue;
+
+fn all_options() -> Vec<KernelOptions> {
+    let mut out = Vec::new();
+    for shading in [Shading::Basic, Shading::Shaded] {
+        for normals in [
+            NormalMethod::Central,
+            NormalMethod::Tetrahedron,
+            NormalMethod::Gradient,
+        ] {
+            for shadows in [Shadows::Off, Shadows::Hard, Shadows::Soft] {
+                for occlusion in [false, true] {
+                    for trace in [false, true] {
+                        out.push(KernelOptions {
+                            lighting: Lighting {
+                                shading,
+                                normals,
+                                shadows,
+                                occlusion,
+                            },
+                            trace,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn every_option_combination_validates() {
+    let sphere = catalogue::all()
+        .into_iter()
+        .find(|c| c.name == "sphere")
+        .expect("the catalogue has a sphere")
+        .program();
+    for options in all_options() {
+        emit_kernel(&sphere, &options).unwrap_or_else(|e| panic!("{options:?}: {e}"));
+    }
+}
+
+#[test]
+fn every_scene_of_the_catalogue_gives_a_valid_kernel() {
+    let options = KernelOptions {
+        lighting: Lighting {
+            normals: NormalMethod::Gradient,
+            shadows: Shadows::Soft,
+            occlusion: true,
+            ..Lighting::default()
+        },
+        trace: false,
+    };
+    for case in catalogue::all() {
+        emit_kernel(&case.program(), &options).unwrap_or_else(|e| panic!("{}: {e}", case.name));
+    }
+}
+
+#[test]
+fn the_kernel_holds_only_what_the_lighting_needs() {
+    let program = sdf_dsl::lower(&sdf_dsl::prelude::sphere(1.0)).expect("lowers");
+    let basic = emit_kernel(
+        &program,
+        &KernelOptions {
+            lighting: Lighting {
+                shading: Shading::Basic,
+                ..Lighting::default()
+            },
+            trace: false,
+        },
+    )
+    .expect("emits");
+    for absent in ["fn normal", "fn shadow", "fn occlusion", "scene_sdf_grad"] {
+        assert!(!basic.source.contains(absent), "basic holds {absent}");
+    }
+    let shaded = emit_kernel(&program, &KernelOptions::default()).expect("emits");
+    assert!(shaded.source.contains("fn normal"));
+    assert!(!shaded.source.contains("fn shadow") && !shaded.source.contains("fn occlusion"));
+    // Marching settings, camera and light are inputs, never constants of the scene's code.
+    for input in ["frame.epsilon", "frame.max_steps", "frame.max_dist", "frame.camera"] {
+        assert!(shaded.source.contains(input), "{input}");
+    }
+    // The basic kernel has no normal step, so 0.001 could only be a baked-in epsilon.
+    assert!(!basic.source.contains("0.001"), "epsilon is not baked in");
+}
