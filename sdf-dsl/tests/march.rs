@@ -212,7 +212,10 @@ fn check_depths<F: Float>(
             );
             let normal = DVec3::from_array(F::array(px.normal).map(|c| c.to_f64()));
             if normal_defined {
-                assert!(normal.dot(n) > 0.999, "pixel {x},{y}: normal {normal} vs {n}");
+                assert!(
+                    normal.dot(n) > 0.999,
+                    "pixel {x},{y}: normal {normal} vs {n}"
+                );
             }
         }
     }
@@ -269,7 +272,11 @@ fn each_normal_method_costs_what_it_says() {
         let r = march::render::<f32>(&program, &v).expect("renders");
         let centre = r.pixel(4, 3);
         assert_eq!(centre.ray.outcome, Outcome::Hit);
-        assert_eq!(centre.evaluations, centre.ray.steps + cost + 1, "{method:?}");
+        assert_eq!(
+            centre.evaluations,
+            centre.ray.steps + cost + 1,
+            "{method:?}"
+        );
         // On a unit sphere at the origin the normal is the hit point.
         let rd = ray_dir(pixel_uv::<f32>(4, 3, 8, 6), &v.camera);
         let hit = (v.camera.position + rd * centre.ray.t).normalize();
@@ -322,7 +329,11 @@ fn shadows_darken_what_the_light_cannot_see() {
     v.lighting.shadows = Shadows::Off;
     v.lighting.occlusion = true;
     let (_, occluded) = floor(&v);
-    let ao = 5 * occluded.pixels.iter().filter(|p| p.ray.outcome == Outcome::Hit).count() as u32;
+    let ao = 5 * occluded
+        .pixels
+        .iter()
+        .filter(|p| p.ray.outcome == Outcome::Hit)
+        .count() as u32;
     assert_eq!(cost(&occluded), cost(&plain) + ao);
 }
 

@@ -21,8 +21,25 @@
 //! assert_eq!(program.params()[0].name, "r");
 //! ```
 //!
-//! The GPU runtime (wgpu) is not built yet; the CPU raymarcher is [`dsl::march`].
+//! Rendering on the GPU ([`gpu::Gpu`]), the CPU mirror ([`dsl::march`]) and the cross-check
+//! of one against the other ([`check`]):
+//!
+//! ```no_run
+//! use sdf_runtime::prelude::*;
+//! use sdf_runtime::{check, gpu::Gpu};
+//! use sdf_runtime::dsl::march::{self, View};
+//!
+//! let program = lower(&sphere(1.0)).unwrap();
+//! let view = View::sized(320, 240);
+//! let gpu = Gpu::new()?;
+//! let frame = gpu.render(&program, &view)?;
+//! let cpu = march::render::<f32>(&program, &view)?;
+//! let report = check::cross_check(&program, &view, &frame.render, gpu.adapter())?;
+//! assert!(report.passed(), "{}", report.summary());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
+pub mod check;
 pub mod gpu;
 
 pub use sdf_codegen as codegen;

@@ -82,7 +82,12 @@ fn the_kernel_holds_only_what_the_lighting_needs() {
     assert!(shaded.source.contains("fn normal"));
     assert!(!shaded.source.contains("fn shadow") && !shaded.source.contains("fn occlusion"));
     // Marching settings, camera and light are inputs, never constants of the scene's code.
-    for input in ["frame.epsilon", "frame.max_steps", "frame.max_dist", "frame.camera"] {
+    for input in [
+        "frame.epsilon",
+        "frame.max_steps",
+        "frame.max_dist",
+        "frame.camera",
+    ] {
         assert!(shaded.source.contains(input), "{input}");
     }
     // The basic kernel has no normal step, so 0.001 could only be a baked-in epsilon.

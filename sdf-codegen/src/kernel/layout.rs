@@ -3,14 +3,14 @@
 //! every struct here is laid out so that a `vec3` is followed by one 4-byte scalar.
 
 use glam::Vec3;
-use sdf_dsl::march::{Outcome, Pixel, Ray, Sample, View};
+use sdf_dsl::march::{Outcome, Pixel, Ray, Sample, Trace, View};
 
 /// `struct Frame` (see the kernel's header comment for the fields).
 pub const FRAME_SIZE: usize = 80;
 /// `struct Pixel`: colour, t, normal, outcome, steps, evaluations, padding to 16 bytes.
 pub const PIXEL_SIZE: usize = 48;
 /// `struct TraceOut` before its `samples` array of `vec2<f32>` (t, d).
-pub const TRACE_HEADER_SIZE: usize = 16;
+pub const TRACE_HEADER_SIZE: usize = 48;
 
 /// The pixels one dispatch covers: `size` pixels from `origin` (the top-left one).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -82,7 +82,11 @@ fn u32_at(b: &[u8], offset: usize) -> u32 {
     u32::from_le_bytes(b[offset..offset + 4].try_into().expect("4 bytes"))
 }
 fn vec3_at(b: &[u8], offset: usize) -> Vec3 {
-    Vec3::new(f32_at(b, offset), f32_at(b, offset + 4), f32_at(b, offset + 8))
+    Vec3::new(
+        f32_at(b, offset),
+        f32_at(b, offset + 4),
+        f32_at(b, offset + 8),
+    )
 }
 
 /// Why the kernel's output could not be read.
@@ -110,8 +114,8 @@ pub fn decode_pixels(bytes: &[u8]) -> Result<Vec<Pixel<f32>>, BadOutcome> {
         .collect()
 }
 
-/// The trace record: how the ray ended and its samples.
-pub fn decode_trace(bytes: &[u8]) -> Result<(Ray<f32>, Vec<Sample<f32>>), BadOutcome> {
+/// The trace record: the ray, how it ended and its samples.
+pub fn decode_trace(bytes: &[u8]) -> Result<Trace<f32>, BadOutcome> {
     let code = u32_at(bytes, 0);
     let ray = Ray {
         outcome: Outcome::from_code(code).ok_or(BadOutcome(code))?,
@@ -126,5 +130,10 @@ pub fn decode_trace(bytes: &[u8]) -> Result<(Ray<f32>, Vec<Sample<f32>>), BadOut
             d: f32_at(b, 4),
         })
         .collect();
-    Ok((ray, samples))
+    Ok(Trace {
+        origin: vec3_at(bytes, 16),
+        dir: vec3_at(bytes, 32),
+        ray,
+        samples,
+    })
 }

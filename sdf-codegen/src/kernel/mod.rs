@@ -14,8 +14,8 @@ mod layout;
 mod template;
 
 pub use layout::{
-    BadOutcome, FRAME_SIZE, PIXEL_SIZE, TRACE_HEADER_SIZE, Tile, TraceRay, decode_pixels, decode_trace,
-    frame_bytes, trace_ray_bytes,
+    BadOutcome, FRAME_SIZE, PIXEL_SIZE, TRACE_HEADER_SIZE, Tile, TraceRay, decode_pixels,
+    decode_trace, frame_bytes, trace_ray_bytes,
 };
 
 use sdf_dsl::Program;

@@ -49,7 +49,8 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
     if options.trace {
         h.push_str(
             "// @group(0) @binding(1) var<storage, read_write> traced: TraceOut: outcome u32 (0 hit,\n\
-             //   1 miss, 2 limit), steps u32, t f32, then max_steps samples vec2<f32>(t, d)\n\
+             //   1 miss, 2 limit), steps u32, t f32, origin vec3<f32> (offset 16), dir vec3<f32>\n\
+             //   (offset 32), then from offset 48 max_steps samples vec2<f32>(t, d)\n\
              // @group(0) @binding(2) var<uniform> ray: TraceRay (32 bytes): origin vec3<f32>,\n\
              //   from_pixel u32 (1: the ray of pixel frame.tile_origin), dir vec3<f32>\n",
         );
@@ -197,7 +198,9 @@ fn normal(scene: &SceneWgsl, method: NormalMethod) -> String {
                 .expect("the gradient is printed for gradient normals")
         ),
     };
-    format!("\nfn normal(p: vec3<f32>) -> vec3<f32> {{\n{body}\n    return safe_normalize(g);\n}}\n")
+    format!(
+        "\nfn normal(p: vec3<f32>) -> vec3<f32> {{\n{body}\n    return safe_normalize(g);\n}}\n"
+    )
 }
 
 fn shadow(kind: Shadows) -> String {
@@ -364,6 +367,8 @@ struct TraceOut {
     outcome: u32,
     steps: u32,
     t: f32,
+    origin: vec3<f32>,
+    dir: vec3<f32>,
     samples: array<vec2<f32>>,
 }
 
@@ -378,6 +383,8 @@ fn main() {
         ro = frame.camera;
         rd = pixel_ray(frame.tile_origin);
     }
+    traced.origin = ro;
+    traced.dir = rd;
     let m = march(ro, rd);
     traced.outcome = m.outcome;
     traced.steps = m.steps;

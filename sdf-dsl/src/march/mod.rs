@@ -18,7 +18,7 @@ pub mod shade;
 
 pub use float::{Float, TINY};
 pub use picture::Picture;
-pub use render::{Field, Tapes, render, trace, trace_pixel};
+pub use render::{Field, Tapes, pixel, render, trace, trace_pixel};
 pub use shade::{Lighting, NormalMethod, Shading, Shadows};
 
 use glam::Vec3;
@@ -49,6 +49,8 @@ pub mod constants {
 
 /// The largest image side: past it an image is bad input, not an allocation attempt.
 pub const MAX_SIDE: u32 = 16384;
+/// The largest step budget: a GPU loop much longer would trip drivers' watchdogs.
+pub const MAX_STEPS: u32 = 1_000_000;
 
 /// The marching loop's knobs; the defaults are the chapter's.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -226,10 +228,11 @@ impl View {
                 s.max_dist
             )));
         }
-        if s.max_steps == 0 {
-            return Err(ViewError::Settings(
-                "the step budget must be at least 1".into(),
-            ));
+        if s.max_steps == 0 || s.max_steps > MAX_STEPS {
+            return Err(ViewError::Settings(format!(
+                "the step budget must be between 1 and {MAX_STEPS}, got {}",
+                s.max_steps
+            )));
         }
         if !self.light.is_finite() || self.light.length_squared() <= TINY {
             return Err(ViewError::Settings(

@@ -51,7 +51,8 @@ impl<F: Float> Field<'_, F> {
     pub fn color(&mut self, p: F::V3) -> F::V3 {
         self.evaluations += 1;
         let mut out = self.colored.eval(F::array(p)).skip(1);
-        out.next().map_or(F::splat(F::ONE), |[r, g, b]| F::vec(r, g, b))
+        out.next()
+            .map_or(F::splat(F::ONE), |[r, g, b]| F::vec(r, g, b))
     }
 
     /// The gradient at `p`, by forward-mode differentiation.

@@ -50,17 +50,24 @@ pub struct Lighting {
     pub occlusion: bool,
 }
 
-/// The shading normal at `p`.
+/// The shading normal at `p`: [`gradient_estimate`], normalised.
 pub fn normal<F: Float>(field: &mut Field<F>, p: F::V3, method: NormalMethod) -> F::V3 {
+    F::normalize(gradient_estimate(field, p, method))
+}
+
+/// What `method` computes before normalising: differences of the distance (central:
+/// `2 h ∇f`; tetrahedron: `4 h ∇f`) or the gradient itself.
+pub fn gradient_estimate<F: Float>(field: &mut Field<F>, p: F::V3, method: NormalMethod) -> F::V3 {
     let h = F::of(NORMAL_STEP);
     let axis = |i: usize| {
         let mut a = [F::ZERO; 3];
         a[i] = h;
         F::vec(a[0], a[1], a[2])
     };
-    let g = match method {
+    match method {
         NormalMethod::Central => {
-            let mut component = |i: usize| field.distance(p + axis(i)) - field.distance(p - axis(i));
+            let mut component =
+                |i: usize| field.distance(p + axis(i)) - field.distance(p - axis(i));
             let (x, y, z) = (component(0), component(1), component(2));
             F::vec(x, y, z)
         }
@@ -77,8 +84,7 @@ pub fn normal<F: Float>(field: &mut Field<F>, p: F::V3, method: NormalMethod) ->
             .fold(F::zero(), |g, k| g + k * field.distance(p + k * h))
         }
         NormalMethod::Gradient => field.gradient(p),
-    };
-    F::normalize(g)
+    }
 }
 
 /// How much of the light reaches `p` (1 lit, 0 shadowed).
@@ -143,10 +149,7 @@ pub fn shade<F: Float>(
         return (F::zero(), F::zero());
     }
     match lighting.shading {
-        Shading::Basic => (
-            F::splat(F::ONE - F::of(BASIC_FADE) * ray.t),
-            F::zero(),
-        ),
+        Shading::Basic => (F::splat(F::ONE - F::of(BASIC_FADE) * ray.t), F::zero()),
         Shading::Shaded => {
             let p = ro + rd * ray.t;
             let n = normal(field, p, lighting.normals);

@@ -146,10 +146,12 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let image = march::render::<f32>(&program, &view)
                 .map_err(|e| bad_input(format!("error: {e}")))?;
             let rgb = image.rgb8(picture, view.settings.max_steps);
-            let png = image::RgbImage::from_raw(image.width, image.height, rgb)
-                .ok_or_else(|| Failure {
-                    code: 3,
-                    message: "the rendered image has the wrong size".into(),
+            let png =
+                image::RgbImage::from_raw(image.width, image.height, rgb).ok_or_else(|| {
+                    Failure {
+                        code: 3,
+                        message: "the rendered image has the wrong size".into(),
+                    }
                 })?;
             let mut bytes = Vec::new();
             png.write_to(

@@ -1,12 +1,16 @@
-//! The GPU through wgpu: a headless device and the point sampler.
+//! The GPU through wgpu: a headless device, the renderer, the tracer and the point sampler.
 //!
 //! Every wgpu call that can fail runs under an error scope, so failures come back as
-//! [`GpuError`] values, never as panics. The adapter is chosen from `WGPU_ADAPTER_NAME` and
-//! `WGPU_BACKEND` where set, and named in [`Gpu::adapter`].
+//! [`GpuError`] values, never as panics; a lost device is recorded by its callback and
+//! reported by the next call. The adapter is chosen by [`AdapterChoice`] (by default from
+//! `WGPU_ADAPTER_NAME` and `WGPU_BACKEND`), and named in [`Gpu::adapter`].
 
+mod render;
 mod sampler;
 
-use std::sync::mpsc;
+use std::sync::{Arc, Mutex, mpsc};
+
+pub use render::{GpuRender, Renderer, TILE, Timing, TimingSource};
 
 /// Why the GPU could not do what was asked.
 #[derive(Debug, thiserror::Error)]
@@ -21,8 +25,22 @@ pub enum GpuError {
     Kernel(String),
     #[error("GPU failure: {0}")]
     Runtime(String),
+    #[error("the GPU device was lost: {0}")]
+    DeviceLost(String),
+    #[error("bad input: {0}")]
+    View(#[from] sdf_dsl::march::ViewError),
     #[error(transparent)]
     Codegen(#[from] sdf_codegen::CodegenError),
+}
+
+/// Which adapter to open. Unset fields fall back to `WGPU_ADAPTER_NAME` and `WGPU_BACKEND`,
+/// then to wgpu's default adapter.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct AdapterChoice {
+    /// A case-insensitive part of the adapter's name (e.g. `llvmpipe`, `h100`).
+    pub name: Option<String>,
+    /// Comma-separated backends (`vulkan`, `metal`, `dx12`, `gl`).
+    pub backend: Option<String>,
 }
 
 /// A headless wgpu device.
@@ -30,28 +48,83 @@ pub struct Gpu {
     device: wgpu::Device,
     queue: wgpu::Queue,
     adapter: String,
+    timestamps: bool,
+    lost: Arc<Mutex<Option<String>>>,
 }
 
 impl Gpu {
     /// Opens the adapter chosen by the environment, or the default one.
     pub fn new() -> Result<Gpu, GpuError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(
-            &instance, None,
-        ))
-        .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        Gpu::open(&AdapterChoice::default())
+    }
+
+    /// Opens the adapter `choice` names.
+    pub fn open(choice: &AdapterChoice) -> Result<Gpu, GpuError> {
+        let env = |key: &str| std::env::var(key).ok().filter(|v| !v.is_empty());
+        let name = choice.name.clone().or_else(|| env("WGPU_ADAPTER_NAME"));
+        let backends = match choice.backend.clone().or_else(|| env("WGPU_BACKEND")) {
+            Some(list) => {
+                let backends = wgpu::Backends::from_comma_list(&list);
+                if backends.is_empty() {
+                    return Err(GpuError::NoAdapter(format!(
+                        "`{list}` names no backend (vulkan, metal, dx12, gl)"
+                    )));
+                }
+                backends
+            }
+            None => wgpu::Backends::all(),
+        };
+        let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        descriptor.backends = backends;
+        let instance = wgpu::Instance::new(descriptor);
+        let adapter = match &name {
+            Some(name) => {
+                let wanted = name.to_lowercase();
+                let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+                let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
+                adapters
+                    .into_iter()
+                    .find(|a| a.get_info().name.to_lowercase().contains(&wanted))
+                    .ok_or_else(|| {
+                        GpuError::NoAdapter(format!(
+                            "no adapter is named like `{name}` (there are: {})",
+                            if names.is_empty() {
+                                "none".into()
+                            } else {
+                                names.join(", ")
+                            }
+                        ))
+                    })?
+            }
+            None => pollster::block_on(instance.request_adapter(&Default::default()))
+                .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
+        };
         let info = adapter.get_info();
+        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let descriptor = wgpu::DeviceDescriptor {
             label: Some("sdf"),
+            required_features: if timestamps {
+                wgpu::Features::TIMESTAMP_QUERY
+            } else {
+                wgpu::Features::empty()
+            },
             ..Default::default()
         };
         let (device, queue) = pollster::block_on(adapter.request_device(&descriptor))
             .map_err(|e| GpuError::Device(e.to_string()))?;
+        let lost = Arc::new(Mutex::new(None));
+        let record = Arc::clone(&lost);
+        device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut lost) = record.lock() {
+                *lost = Some(format!("{reason:?}: {message}"));
+            }
+        });
         Ok(Gpu {
             device,
             queue,
             adapter: format!("{} ({:?})", info.name, info.backend),
+            timestamps,
+            lost,
         })
     }
 
@@ -60,12 +133,25 @@ impl Gpu {
         &self.adapter
     }
 
+    /// Whether GPU times come from timestamp queries (otherwise from the wall clock).
+    pub fn has_timestamps(&self) -> bool {
+        self.timestamps
+    }
+
+    fn alive(&self) -> Result<(), GpuError> {
+        match self.lost.lock().ok().and_then(|l| l.clone()) {
+            Some(why) => Err(GpuError::DeviceLost(why)),
+            None => Ok(()),
+        }
+    }
+
     /// Runs `work` under validation and out-of-memory error scopes.
     fn checked<T>(
         &self,
         what: fn(String) -> GpuError,
         work: impl FnOnce() -> T,
     ) -> Result<T, GpuError> {
+        self.alive()?;
         let memory = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let value = work();
@@ -73,8 +159,16 @@ impl Gpu {
         let oom = pollster::block_on(memory.pop());
         match invalid.or(oom) {
             Some(e) => Err(what(e.to_string())),
-            None => Ok(value),
+            None => self.alive().map(|()| value),
         }
+    }
+
+    /// Waits for the queue to finish.
+    fn wait(&self) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Runtime(e.to_string()))?;
+        self.alive()
     }
 
     /// Copies a buffer back to the CPU (the buffer must allow `COPY_SRC`).
@@ -94,9 +188,7 @@ impl Gpu {
         staging.map_async(wgpu::MapMode::Read, .., move |r| {
             let _ = sender.send(r);
         });
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::Runtime(e.to_string()))?;
+        self.wait()?;
         receiver
             .recv()
             .map_err(|e| GpuError::Runtime(e.to_string()))?

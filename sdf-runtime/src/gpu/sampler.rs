@@ -37,39 +37,8 @@ impl Gpu {
             scene.sdf
         );
         sdf_codegen::validate_wgsl(&kernel)?;
-        let pipeline = self.checked(GpuError::Kernel, || {
-            let module = self
-                .device
-                .create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some("point sampler"),
-                    source: wgpu::ShaderSource::Wgsl(kernel.as_str().into()),
-                });
-            self.device
-                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some("point sampler"),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some("main"),
-                    compilation_options: Default::default(),
-                    cache: None,
-                })
-        })?;
-        let params = scene.uniforms.as_ref().map(|u| {
-            let mut bytes = vec![0u8; u.size as usize];
-            for f in &u.fields {
-                bytes[f.offset as usize..f.offset as usize + 4]
-                    .copy_from_slice(&f.default.to_le_bytes());
-            }
-            (
-                u.group,
-                self.device
-                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some("parameters"),
-                        contents: &bytes,
-                        usage: wgpu::BufferUsages::UNIFORM,
-                    }),
-            )
-        });
+        let pipeline = self.pipeline("point sampler", &kernel)?;
+        let params = self.params(scene.uniforms.as_ref(), &[])?;
         let mut out = Vec::with_capacity(points.len());
         for chunk in points.chunks(CHUNK) {
             out.extend(self.sample_chunk(&pipeline, params.as_ref(), chunk)?);
@@ -89,7 +58,7 @@ impl Gpu {
         }
         let padded: Vec<[f32; 4]> = points.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect();
         let size = (n * 4) as u64;
-        let (input, output, groups) = self.checked(GpuError::Runtime, || {
+        let (input, output) = self.checked(GpuError::Runtime, || {
             let input = self
                 .device
                 .create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -103,39 +72,13 @@ impl Gpu {
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                 mapped_at_creation: false,
             });
-            let entries = [
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: input.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: output.as_entire_binding(),
-                },
-            ];
-            let mut groups = vec![(
-                0,
-                self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("points"),
-                    layout: &pipeline.get_bind_group_layout(0),
-                    entries: &entries,
-                }),
-            )];
-            if let Some((group, buffer)) = params {
-                groups.push((
-                    *group,
-                    self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                        label: Some("parameters"),
-                        layout: &pipeline.get_bind_group_layout(*group),
-                        entries: &[wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: buffer.as_entire_binding(),
-                        }],
-                    }),
-                ));
-            }
-            (input, output, groups)
+            (input, output)
         })?;
+        let groups = self.bind_groups(
+            pipeline,
+            &[input.as_entire_binding(), output.as_entire_binding()],
+            params,
+        )?;
         let workgroups = (n as u32).div_ceil(WORKGROUP);
         self.checked(GpuError::Runtime, || {
             let mut encoder = self.device.create_command_encoder(&Default::default());

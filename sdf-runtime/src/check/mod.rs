@@ -1,0 +1,319 @@
+//! The GPU/CPU cross-check: a render compared, pixel by pixel, with the CPU mirror in f64.
+//!
+//! For every pixel the f64 reference marches the same ray (same camera, loop and settings)
+//! and the candidate (a GPU render, or the CPU in f32) must agree with it:
+//!
+//! - **Outcome** (hit, miss, limit) must be the same, unless the reference explains why two
+//!   nearly equal rays may end differently: the ray *grazes* a surface (the smallest distance
+//!   it read before ending, its clearance, lies within [ε/2, 2ε], so a rounding can decide
+//!   between stopping and passing), or it runs out of steps (the reference's step count is
+//!   within 2 of the budget).
+//! - **Depth** of a hit must be within the pixel's bound, never explained away. Both marches
+//!   stop where the field reads below ε, after reading at least ε one step before; along the
+//!   ray the field falls at the slope `s = |∇f · rd|`, so the two stopping points are at most
+//!   `(ε + 2δ) / s` apart, where δ bounds the candidate's error in reading the field there:
+//!   the error of evaluating the Program in f32 under the WGSL accuracy rules (propagated
+//!   instruction by instruction by [`Bounded<WgslF32>`](sdf_dsl::eval::Bounded), fused
+//!   multiply-adds and flushed subnormals included), plus the field's change over the rounding
+//!   of the point (`|∇f|` times a few ULPs of `|p|`, and of `t` for the ray direction's own
+//!   rounding). The sum of the steps' roundings, `steps · ulp(t)`, is added to the bound.
+//! - **Steps** may differ by one (the last comparison with ε may fall either way); more is
+//!   explained only as above.
+//! - **Normals** of shaded hits are compared with the same formula evaluated in f64 at the
+//!   candidate's own hit point; a difference quotient amplifies the field's error by `1 / h`,
+//!   so the bound is `√3 · k (δ + position rounding) / |g|` for `k` = 2 (central) or 4
+//!   (tetrahedron) evaluations per component, `g` the unnormalised f64 estimate. Forward-mode
+//!   gradients have no propagated bound: they are held to 2^-10 radians.
+//! - **Cost**: with shadows off, the evaluations spent after marching (normals, colour,
+//!   occlusion) must be exactly the reference's.
+//! - **Non-finite** values anywhere in the candidate are always unexplained.
+//!
+//! Explained pixels are expected to stay under 1% of an image ([`Report::explained_fraction`]).
+
+mod report;
+
+pub use report::{Category, Fault, Faults, Mismatch, Report};
+
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+use sdf_dsl::eval::{Bounded, Tape, WgslF32};
+use sdf_dsl::march::shade::{self, gradient_estimate};
+use sdf_dsl::march::{
+    NormalMethod, Outcome, Pixel, Render, Shading, Shadows, Tapes, View, ViewError,
+    constants::NORMAL_STEP, march, pixel_uv, ray_dir,
+};
+use sdf_dsl::program::Program;
+
+const ULP: f64 = 1.0 / 8_388_608.0; // 2^-23, relative
+/// How far the GPU's ray direction may be from the exact one: a few roundings in
+/// `getRayDir` (normalisations through `inverseSqrt` at 2 ULP, a cross product, a sum).
+const RAY_DIR_ERROR: f64 = 16.0 * ULP;
+/// Angle tolerance of forward-mode gradient normals, which have no propagated bound.
+const GRADIENT_NORMAL_TOLERANCE: f64 = 1.0 / 1024.0;
+
+/// What the reference finds for one pixel.
+struct Reference {
+    outcome: Outcome,
+    t: f64,
+    steps: u32,
+    /// The smallest distance read before the march ended (infinite when it ended at once).
+    clearance: f64,
+    /// Evaluations after marching (normals, colour, shadows, occlusion).
+    shading_cost: u32,
+}
+
+/// Compares `candidate` (a render of `view` of `program` by any backend) with the f64 CPU
+/// mirror, pixel by pixel.
+pub fn cross_check(
+    program: &Program,
+    view: &View,
+    candidate: &Render<f32>,
+    adapter: &str,
+) -> Result<Report, ViewError> {
+    view.validate()?;
+    if (candidate.width, candidate.height) != (view.width, view.height) {
+        return Err(ViewError::Settings(format!(
+            "the render is {} x {}, the view {} x {}",
+            candidate.width, candidate.height, view.width, view.height
+        )));
+    }
+    let tapes = Tapes::new(program);
+    let bounded = Tape::distance(program);
+    let (w, h) = (view.width, view.height);
+    let verdicts: Vec<(Category, Option<Mismatch>, f64)> = (0..h)
+        .into_par_iter()
+        .flat_map_iter(|y| {
+            let mut field = tapes.field::<f64>(&view.params);
+            let mut error = bounded.evaluator_with::<Bounded<WgslF32>>(&view.params);
+            (0..w)
+                .map(|x| {
+                    let got = candidate.pixel(x, y);
+                    let mut check = PixelCheck {
+                        field: &mut field,
+                        error: &mut error,
+                        view,
+                    };
+                    check.run(x, y, got)
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    Ok(Report::new(view, adapter, verdicts))
+}
+
+struct PixelCheck<'a, 't> {
+    field: &'a mut sdf_dsl::march::Field<'t, f64>,
+    error: &'a mut sdf_dsl::eval::Evaluator<'t, Bounded<WgslF32>>,
+    view: &'a View,
+}
+
+impl PixelCheck<'_, '_> {
+    /// The verdict for pixel (x, y), a mismatch's detail, and the relative depth error.
+    fn run(&mut self, x: u32, y: u32, got: &Pixel<f32>) -> (Category, Option<Mismatch>, f64) {
+        let view = self.view;
+        let s = &view.settings;
+        let eps = s.epsilon as f64;
+        let mismatch = |category, fault, what: String| {
+            Some(Mismatch {
+                x,
+                y,
+                category,
+                fault,
+                what,
+            })
+        };
+        if !(got.ray.t.is_finite() && got.color.is_finite() && got.normal.is_finite()) {
+            let what = format!(
+                "non-finite output: t {}, colour {}, normal {}",
+                got.ray.t, got.color, got.normal
+            );
+            return (
+                Category::NonFinite,
+                mismatch(Category::NonFinite, Fault::NonFinite, what),
+                0.0,
+            );
+        }
+        let ro = view.camera.position.as_dvec3();
+        let rd = ray_dir(pixel_uv::<f64>(x, y, view.width, view.height), &view.camera);
+        let reference = self.reference(ro, rd);
+        let grazing = reference.clearance >= eps / 2.0 && reference.clearance <= 2.0 * eps;
+        let budget = reference.steps + 2 >= s.max_steps;
+        let explained = if grazing {
+            Some(Category::Grazing)
+        } else if budget {
+            Some(Category::StepBudget)
+        } else {
+            None
+        };
+        if got.ray.outcome != reference.outcome {
+            let what = format!(
+                "outcome {} where the reference has {} (t {:.6} vs {:.6}, clearance {:.3e})",
+                got.ray.outcome.name(),
+                reference.outcome.name(),
+                got.ray.t,
+                reference.t,
+                reference.clearance
+            );
+            let category = explained.unwrap_or(Category::Unexplained);
+            return (category, mismatch(category, Fault::Outcome, what), 0.0);
+        }
+        let mut depth_err = 0.0;
+        if reference.outcome == Outcome::Hit {
+            let (bound, slope) = self.depth_bound(ro, rd, &reference);
+            let diff = (got.ray.t as f64 - reference.t).abs();
+            depth_err = diff / reference.t.max(eps);
+            if diff > bound {
+                let what = format!(
+                    "depth {:.7} where the reference has {:.7}: off by {diff:.3e}, bound {bound:.3e} (slope {slope:.3})",
+                    got.ray.t, reference.t
+                );
+                let m = mismatch(Category::Unexplained, Fault::Depth, what);
+                return (Category::Unexplained, m, depth_err);
+            }
+        }
+        if got.ray.steps.abs_diff(reference.steps) > 1 {
+            let what = format!(
+                "{} steps where the reference takes {}",
+                got.ray.steps, reference.steps
+            );
+            let category = explained.unwrap_or(Category::Unexplained);
+            return (category, mismatch(category, Fault::Steps, what), depth_err);
+        }
+        if reference.outcome == Outcome::Hit && view.lighting.shading == Shading::Shaded {
+            if let Some(what) = self.normal_mismatch(ro, rd, got) {
+                let m = mismatch(Category::Unexplained, Fault::Normal, what);
+                return (Category::Unexplained, m, depth_err);
+            }
+            let cost = got.evaluations.saturating_sub(got.ray.steps);
+            if view.lighting.shadows == Shadows::Off && cost != reference.shading_cost {
+                let what = format!(
+                    "{cost} evaluations after marching where the reference spends {}",
+                    reference.shading_cost
+                );
+                let m = mismatch(Category::Unexplained, Fault::Cost, what);
+                return (Category::Unexplained, m, depth_err);
+            }
+        }
+        (Category::Agree, None, depth_err)
+    }
+
+    fn reference(&mut self, ro: DVec3, rd: DVec3) -> Reference {
+        let view = self.view;
+        let eps = view.settings.epsilon as f64;
+        let mut clearance = f64::INFINITY;
+        self.field.evaluations = 0;
+        let field = &mut *self.field;
+        let ray = march::<f64>(
+            |p| field.distance(p),
+            ro,
+            rd,
+            &view.settings,
+            |sample| {
+                if sample.d >= eps {
+                    clearance = clearance.min(sample.d);
+                }
+            },
+        );
+        let marched = self.field.evaluations;
+        let light = view.light_dir().as_dvec3();
+        shade::shade(
+            self.field,
+            &ray,
+            ro,
+            rd,
+            light,
+            &view.lighting,
+            &view.settings,
+        );
+        Reference {
+            outcome: ray.outcome,
+            t: ray.t,
+            steps: ray.steps,
+            clearance,
+            shading_cost: self.field.evaluations - marched,
+        }
+    }
+
+    /// The error of the candidate's field reading at `p` (an f32 point), and the field's
+    /// change over the rounding of the point: `|∇f|` times `ulps` ULPs of `|p|`.
+    fn reading_error(&mut self, p: DVec3, gradient: f64, ulps: f64) -> f64 {
+        let (_, e) = self.error.bounded(p.as_vec3());
+        e + gradient * ulps * ULP * p.abs().max_element()
+    }
+
+    fn depth_bound(&mut self, ro: DVec3, rd: DVec3, r: &Reference) -> (f64, f64) {
+        let eps = self.view.settings.epsilon as f64;
+        let p = ro + rd * r.t;
+        let g = self.field.gradient(p);
+        let slope = g.dot(rd).abs();
+        let grad = g.length().max(1.0);
+        // The point ro + rd t is rounded twice (product and sum, or once fused) and the
+        // direction carries its own error, which moves the point by t times it.
+        let delta = self.reading_error(p, grad, 2.0) + grad * RAY_DIR_ERROR * r.t;
+        let accumulation = r.steps as f64 * ULP * r.t.abs();
+        ((eps + 2.0 * delta) / slope.max(1e-9) + accumulation, slope)
+    }
+
+    fn normal_mismatch(&mut self, ro: DVec3, rd: DVec3, got: &Pixel<f32>) -> Option<String> {
+        let method = self.view.lighting.normals;
+        let t = got.ray.t as f64;
+        let p = ro + rd * t;
+        let g = gradient_estimate(self.field, p, method);
+        let n = g.normalize_or_zero();
+        let reading = match method {
+            NormalMethod::Gradient => GRADIENT_NORMAL_TOLERANCE,
+            NormalMethod::Central | NormalMethod::Tetrahedron => {
+                let k = if method == NormalMethod::Central {
+                    2.0
+                } else {
+                    4.0
+                };
+                let h = NORMAL_STEP as f64;
+                let grad = self.field.gradient(p).length().max(1.0);
+                let reading = self.reading_error(p, grad, 3.0) + grad * ULP * h;
+                3f64.sqrt() * k * reading / g.length().max(1e-300)
+            }
+        };
+        if reading > 0.25 {
+            return None; // the estimate is mostly rounding: no direction to compare
+        }
+        // Normalising in f32 adds a few ULPs of angle.
+        let bound = reading + 8.0 * ULP;
+        let angle = angle_between(n, got.normal.as_dvec3());
+        if angle <= bound {
+            return None;
+        }
+        // The candidate's hit point is its own rounding of ro + rd t, with its own ray
+        // direction: within `radius` of p. Where the estimate turns fast with the point
+        // (a difference quotient straddling a crease), that moves the normal too: add the
+        // largest turn over the six points at that distance along the axes.
+        let radius = 4.0 * ULP * p.abs().max_element() + RAY_DIR_ERROR * t;
+        let spread = [
+            DVec3::X,
+            DVec3::Y,
+            DVec3::Z,
+            -DVec3::X,
+            -DVec3::Y,
+            -DVec3::Z,
+        ]
+        .into_iter()
+        .map(|axis| angle_between(n, gradient_estimate(self.field, p + axis * radius, method)))
+        .fold(0.0, f64::max);
+        let bound = bound + spread;
+        (angle > bound || got.normal == Vec3::ZERO).then(|| {
+            format!(
+                "normal {} where the reference has {} ({angle:.3e} rad, bound {bound:.3e})",
+                got.normal,
+                Vec3::new(n.x as f32, n.y as f32, n.z as f32)
+            )
+        })
+    }
+}
+
+/// The angle between two directions, by atan2 of the cross and dot products of the unit
+/// vectors: acos of a dot product near 1 would turn an f32 normal's length error (1e-7)
+/// into an angle of 5e-4.
+fn angle_between(a: DVec3, b: DVec3) -> f64 {
+    let (a, b) = (a.normalize_or_zero(), b.normalize_or_zero());
+    a.cross(b).length().atan2(a.dot(b))
+}

@@ -1,0 +1,251 @@
+//! The raymarch kernel on a real GPU adapter (lavapipe here and in CI) against the CPU
+//! mirror: renders, traces, the cross-check (which must catch a wrong primitive), tiling and
+//! the failure paths.
+
+use sdf_codegen::kernel::{KernelOptions, TraceRay, emit_kernel};
+use sdf_dsl::march::{self, Lighting, NormalMethod, Outcome, Shading, Shadows, View, ViewError};
+use sdf_dsl::prelude::*;
+use sdf_runtime::check::cross_check;
+use sdf_runtime::gpu::{AdapterChoice, Gpu, GpuError};
+use sdf_tests::catalogue;
+use sdf_tests::conformance::gpu;
+
+fn program(source: &str) -> Program {
+    let scene = sdf_dsl::parse_scene(source).expect("parses");
+    lower(&scene.shape).expect("lowers")
+}
+
+fn oblique(width: u32, height: u32) -> View {
+    View {
+        camera: Camera {
+            position: glam::Vec3::new(2.0, 1.5, -3.5),
+            look_at: glam::Vec3::ZERO,
+            zoom: 1.2,
+        },
+        ..View::sized(width, height)
+    }
+}
+
+#[test]
+fn the_default_scene_on_the_gpu_matches_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    let p = program("sphere(1.0)");
+    let view = View::sized(80, 60);
+    let frame = gpu.render(&p, &view).expect("renders");
+    let cpu = march::render::<f32>(&p, &view).expect("renders");
+    let centre = frame.render.pixel(40, 30);
+    assert_eq!(centre.ray.outcome, Outcome::Hit);
+    assert!((centre.ray.t - 2.0).abs() < 1e-3, "t = {}", centre.ray.t);
+    // The same image to within a couple of 8-bit levels.
+    let (g, c) = (
+        frame.render.rgb8(Default::default(), 100),
+        cpu.rgb8(Default::default(), 100),
+    );
+    let off = g
+        .iter()
+        .zip(&c)
+        .filter(|(a, b)| a.abs_diff(**b) > 2)
+        .count();
+    assert_eq!(off, 0);
+    let report = cross_check(&p, &view, &frame.render, gpu.adapter()).expect("checks");
+    assert!(report.passed(), "{}", report.summary());
+    assert_eq!(report.pixels, 80 * 60);
+    assert!(frame.timing.ms > 0.0);
+}
+
+#[test]
+fn every_primitive_and_operation_cross_checks_with_nothing_unexplained() {
+    let Some(gpu) = gpu() else { return };
+    let view = oblique(48, 36);
+    let mut explained = 0;
+    let mut pixels = 0;
+    let mut failures = Vec::new();
+    for case in catalogue::all() {
+        let p = case.program();
+        let frame = gpu.render(&p, &view).expect("renders");
+        let report = cross_check(&p, &view, &frame.render, gpu.adapter()).expect("checks");
+        explained += report.explained;
+        pixels += report.pixels;
+        if !report.passed() {
+            failures.push(format!("{}: {}", case.name, report.summary()));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    // Explained pixels stay rare over the whole catalogue.
+    assert!(
+        explained * 100 <= pixels,
+        "{explained} of {pixels} explained"
+    );
+}
+
+#[test]
+fn every_lighting_option_cross_checks() {
+    let Some(gpu) = gpu() else { return };
+    let p = program(
+        "smooth_union(0.2, sphere(0.6).translate(vec3(0.0, 0.6, 0.0)), plane(vec3(0.0, 1.0, 0.0), 0.0))",
+    );
+    let mut view = oblique(40, 30);
+    for shading in [Shading::Basic, Shading::Shaded] {
+        for normals in [
+            NormalMethod::Central,
+            NormalMethod::Tetrahedron,
+            NormalMethod::Gradient,
+        ] {
+            for (shadows, occlusion) in [
+                (Shadows::Off, false),
+                (Shadows::Hard, true),
+                (Shadows::Soft, false),
+            ] {
+                view.lighting = Lighting {
+                    shading,
+                    normals,
+                    shadows,
+                    occlusion,
+                };
+                let frame = gpu.render(&p, &view).expect("renders");
+                let report = cross_check(&p, &view, &frame.render, gpu.adapter()).expect("checks");
+                assert!(report.passed(), "{:?}: {}", view.lighting, report.summary());
+                // The costs are the CPU's, pixel for pixel, where the marches agree.
+                let cpu = march::render::<f32>(&p, &view).expect("renders");
+                let same = frame
+                    .render
+                    .pixels
+                    .iter()
+                    .zip(&cpu.pixels)
+                    .filter(|(g, c)| g.ray.steps == c.ray.steps);
+                for (g, c) in same {
+                    if shadows == Shadows::Off {
+                        assert_eq!(g.evaluations, c.evaluations, "{:?}", view.lighting);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_sphere_one_percent_too_large_on_the_gpu_is_caught() {
+    let Some(gpu) = gpu() else { return };
+    let truth = program("sphere(1.0)");
+    let wrong = program("sphere(1.01)");
+    let view = View::sized(64, 48);
+    let kernel = emit_kernel(&wrong, &KernelOptions::default()).expect("emits");
+    let renderer = gpu
+        .renderer_from_wgsl(&kernel.source, kernel.scene.uniforms)
+        .expect("compiles");
+    let frame = renderer.render(&view).expect("renders");
+    let report = cross_check(&truth, &view, &frame.render, gpu.adapter()).expect("checks");
+    assert!(!report.passed());
+    // Every hit is too near by about 0.01: a depth fault, not something grazing explains.
+    assert!(report.unexplained > 100, "{}", report.summary());
+    assert!(report.faults.depth > 100, "{}", report.summary());
+}
+
+#[test]
+fn large_images_are_tiled_and_every_tile_lands_in_place() {
+    let Some(gpu) = gpu() else { return };
+    let p = program(
+        "sphere(0.5).translate(vec3(0.8, 0.3, 0.0)) | box3(vec3(0.3, 0.3, 0.3)).translate(vec3(-0.7, -0.2, 0.0))",
+    );
+    // 600 x 280: three tile columns (the last one partial) and two rows.
+    let view = View {
+        lighting: Lighting {
+            shading: Shading::Basic,
+            ..Lighting::default()
+        },
+        ..View::sized(600, 280)
+    };
+    let frame = gpu.render(&p, &view).expect("renders");
+    let cpu = march::render::<f32>(&p, &view).expect("renders");
+    let outcomes_differ = frame
+        .render
+        .pixels
+        .iter()
+        .zip(&cpu.pixels)
+        .filter(|(g, c)| g.ray.outcome != c.ray.outcome)
+        .count();
+    assert!(outcomes_differ <= 600 * 280 / 1000, "{outcomes_differ}");
+}
+
+#[test]
+fn a_traced_ray_on_the_gpu_is_the_cpu_trace() {
+    let Some(gpu) = gpu() else { return };
+    let p = program("sphere(1.0)");
+    let view = View::sized(80, 60);
+    for ray in [
+        TraceRay::Pixel(40, 30),
+        TraceRay::Pixel(3, 5),
+        TraceRay::Ray {
+            origin: glam::Vec3::new(0.0, 0.0, -4.0),
+            dir: glam::Vec3::Z,
+        },
+    ] {
+        let got = gpu.trace(&p, &view, ray).expect("traces");
+        let want = match ray {
+            TraceRay::Pixel(x, y) => march::trace_pixel::<f64>(&p, &view, x, y).expect("traces"),
+            TraceRay::Ray { origin, dir } => {
+                march::trace::<f64>(&p, origin.as_dvec3(), dir.as_dvec3(), &view)
+            }
+        };
+        assert_eq!(got.ray.outcome, want.ray.outcome, "{ray:?}");
+        assert_eq!(got.samples.len(), want.samples.len(), "{ray:?}");
+        for (g, w) in got.samples.iter().zip(&want.samples) {
+            let close = |a: f32, b: f64| (a as f64 - b).abs() < 1e-5 * (1.0 + b.abs());
+            assert!(
+                close(g.t, w.t) && close(g.d, w.d),
+                "{ray:?}: {g:?} vs {w:?}"
+            );
+        }
+        assert!((got.dir.as_dvec3() - want.dir).length() < 1e-6);
+    }
+    // The chapter's "Step 1 of 2 | Distance: 3.000".
+    let got = gpu
+        .trace(
+            &p,
+            &view,
+            TraceRay::Ray {
+                origin: glam::Vec3::new(0.0, 0.0, -4.0),
+                dir: glam::Vec3::Z,
+            },
+        )
+        .expect("traces");
+    assert_eq!((got.samples[0].d, got.ray.steps), (3.0, 2));
+}
+
+#[test]
+fn failures_are_errors_not_panics() {
+    let Some(gpu) = gpu() else { return };
+    let p = program("sphere(1.0)");
+    // Sizes are checked before anything is allocated.
+    assert!(matches!(
+        gpu.render(&p, &View::sized(0, 10)),
+        Err(GpuError::View(ViewError::Empty(0, 10)))
+    ));
+    assert!(matches!(
+        gpu.render(&p, &View::sized(100_000, 100_000)),
+        Err(GpuError::View(ViewError::TooLarge(..)))
+    ));
+    // An invalid kernel is the GPU's rejection, as a value.
+    let broken = gpu.renderer_from_wgsl(
+        "@compute @workgroup_size(1) fn main() { let x: f32 = 1u; }",
+        None,
+    );
+    assert!(
+        matches!(broken, Err(GpuError::Kernel(_))),
+        "{:?}",
+        broken.err()
+    );
+    assert!(
+        gpu.trace(&p, &View::sized(10, 10), TraceRay::Pixel(10, 0))
+            .is_err()
+    );
+    // No such adapter: named in the error, with the ones there are.
+    let none = Gpu::open(&AdapterChoice {
+        name: Some("no-such-adapter".into()),
+        backend: None,
+    });
+    match none {
+        Err(GpuError::NoAdapter(why)) => assert!(why.contains("no-such-adapter"), "{why}"),
+        other => panic!("expected no adapter, got {:?}", other.err()),
+    }
+}
