@@ -14,4 +14,7 @@ pub enum CodegenError {
         "the prefix `{0}` is not a WGSL identifier prefix (letters, digits, `_`, not starting with a digit or `__`)"
     )]
     BadPrefix(String),
+    /// naga's backend could not write the module in another language.
+    #[error("naga cannot translate the module to {0:?}: {1}")]
+    Translate(crate::translate::Lang, String),
 }

@@ -10,6 +10,7 @@
 
 mod error;
 pub mod kernel;
+pub mod translate;
 mod validate;
 pub mod wgsl;
 

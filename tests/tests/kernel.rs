@@ -1,7 +1,7 @@
 //! The raymarch kernel template: every combination of its options, on every scene of the
 //! catalogue, is WGSL that naga validates, and prints only what the lighting asks for.
 
-use sdf_codegen::kernel::{KernelOptions, emit_kernel};
+use sdf_codegen::kernel::{KernelOptions, Stage, emit_kernel};
 use sdf_dsl::march::{Lighting, NormalMethod, Shading, Shadows};
 use sdf_tests::catalogue;
 
@@ -15,7 +15,7 @@ fn all_options() -> Vec<KernelOptions> {
         ] {
             for shadows in [Shadows::Off, Shadows::Hard, Shadows::Soft] {
                 for occlusion in [false, true] {
-                    for trace in [false, true] {
+                    for stage in [Stage::Compute, Stage::Trace, Stage::Fragment] {
                         out.push(KernelOptions {
                             lighting: Lighting {
                                 shading,
@@ -23,7 +23,7 @@ fn all_options() -> Vec<KernelOptions> {
                                 shadows,
                                 occlusion,
                             },
-                            trace,
+                            stage,
                         });
                     }
                 }
@@ -54,7 +54,7 @@ fn every_scene_of_the_catalogue_gives_a_valid_kernel() {
             occlusion: true,
             ..Lighting::default()
         },
-        trace: false,
+        stage: Stage::Compute,
     };
     for case in catalogue::all() {
         emit_kernel(&case.program(), &options).unwrap_or_else(|e| panic!("{}: {e}", case.name));
@@ -71,7 +71,7 @@ fn the_kernel_holds_only_what_the_lighting_needs() {
                 shading: Shading::Basic,
                 ..Lighting::default()
             },
-            trace: false,
+            stage: Stage::Compute,
         },
     )
     .expect("emits");

@@ -249,3 +249,88 @@ fn failures_are_errors_not_panics() {
         other => panic!("expected no adapter, got {:?}", other.err()),
     }
 }
+
+/// GPU depths against exact intersections: hits stop short of the surface by at most
+/// epsilon over the cosine of incidence (plus f32 rounding), and never pass it.
+#[test]
+fn gpu_depths_match_analytic_intersections() {
+    let Some(gpu) = gpu() else { return };
+    type Exact = fn(glam::DVec3, glam::DVec3) -> Option<(f64, glam::DVec3)>;
+    let sphere: Exact = |ro, rd| {
+        let b = ro.dot(rd);
+        let disc = b * b - (ro.length_squared() - 1.0);
+        (disc >= 0.0).then(|| {
+            let t = -b - disc.sqrt();
+            (t, (ro + rd * t).normalize())
+        })
+    };
+    let cube: Exact = |ro, rd| {
+        let (mut near, mut far, mut axis) = (f64::NEG_INFINITY, f64::INFINITY, 0);
+        for i in 0..3 {
+            let (t1, t2) = ((-0.8 - ro[i]) / rd[i], (0.8 - ro[i]) / rd[i]);
+            if t1.min(t2) > near {
+                near = t1.min(t2);
+                axis = i;
+            }
+            far = far.min(t1.max(t2));
+        }
+        (near <= far && near > 0.0).then(|| {
+            let mut n = glam::DVec3::ZERO;
+            n[axis] = -rd[axis].signum();
+            (near, n)
+        })
+    };
+    let floor: Exact = |ro, rd| {
+        let t = (-0.5 - ro.y) / rd.y;
+        (t > 0.0).then_some((t, glam::DVec3::Y))
+    };
+    let view = oblique(96, 72);
+    for (source, exact) in [
+        ("sphere(1.0)", sphere),
+        ("box3(vec3(0.8, 0.8, 0.8))", cube),
+        ("plane(vec3(0.0, 1.0, 0.0), 0.5)", floor),
+    ] {
+        let p = program(source);
+        let frame = gpu.render(&p, &view).expect("renders");
+        let ro = view.camera.position.as_dvec3();
+        let mut hits = 0;
+        for y in 0..view.height {
+            for x in 0..view.width {
+                let rd = march::ray_dir(
+                    march::pixel_uv::<f64>(x, y, view.width, view.height),
+                    &view.camera,
+                );
+                let Some((t, n)) = exact(ro, rd) else {
+                    continue;
+                };
+                let cos = n.dot(-rd);
+                if cos < 0.2 {
+                    continue; // grazing, or past what 100 steps reach
+                }
+                let px = frame.render.pixel(x, y);
+                assert_eq!(px.ray.outcome, Outcome::Hit, "{source} ({x}, {y})");
+                let short = t - px.ray.t as f64;
+                let eps = view.settings.epsilon as f64;
+                assert!(
+                    short > -1e-5 && short < eps / cos + 1e-5,
+                    "{source} ({x}, {y}): {} vs {t}",
+                    px.ray.t
+                );
+                hits += 1;
+            }
+        }
+        assert!(hits > 500, "{source}: {hits} hits");
+    }
+}
+
+#[test]
+fn the_cpu_mirror_in_f32_passes_the_same_cross_check() {
+    let p = program(
+        "smooth_union(0.3, sphere(0.7), box3(vec3(0.5, 0.5, 0.5)).translate(vec3(0.6, 0.0, 0.0)))",
+    );
+    let view = oblique(64, 48);
+    let cpu = march::render::<f32>(&p, &view).expect("renders");
+    let report = cross_check(&p, &view, &cpu, "cpu f32").expect("checks");
+    assert!(report.passed(), "{}", report.summary());
+    assert!(report.agree > 0 && report.explained_fraction() <= 0.01);
+}

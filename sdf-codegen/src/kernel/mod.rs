@@ -27,19 +27,32 @@ use crate::{CodegenError, validate_wgsl};
 /// The threads of one workgroup, as (x, y): one thread per pixel.
 pub const WORKGROUP: [u32; 2] = [8, 8];
 
+/// Which shader to print around the scene.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Stage {
+    /// A compute kernel rendering a tile of pixels into `Pixel` records.
+    #[default]
+    Compute,
+    /// The trace variant: one ray, every sample recorded.
+    Trace,
+    /// A vertex and fragment pair drawing a full-screen triangle: the shaded colour of each
+    /// fragment, for any WebGPU or wgpu render pass.
+    Fragment,
+}
+
 /// Which kernel to print.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct KernelOptions {
     pub lighting: Lighting,
-    /// The trace variant: one ray, every sample recorded, instead of a tile of pixels.
-    pub trace: bool,
+    pub stage: Stage,
 }
 
 /// A validated kernel and what its host needs to know.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Kernel {
     pub source: String,
-    /// The compute entry point.
+    /// The entry point (`main` for compute stages; `vs_main` for the fragment stage's vertex
+    /// shader, whose fragment shader is `fs_main`).
     pub entry: &'static str,
     /// The scene's functions inside it (with their parameter uniform, if any).
     pub scene: SceneWgsl,
@@ -59,7 +72,10 @@ pub fn emit_kernel(program: &Program, options: &KernelOptions) -> Result<Kernel,
     validate_wgsl(&source)?;
     Ok(Kernel {
         source,
-        entry: "main",
+        entry: match options.stage {
+            Stage::Fragment => "vs_main",
+            Stage::Compute | Stage::Trace => "main",
+        },
         scene,
     })
 }

@@ -5,7 +5,7 @@ use std::fmt::Write;
 use sdf_dsl::march::constants::*;
 use sdf_dsl::march::{NormalMethod, Shading, Shadows, TINY};
 
-use super::{KernelOptions, WORKGROUP};
+use super::{KernelOptions, Stage, WORKGROUP};
 use crate::wgsl::{SceneWgsl, literal};
 
 /// The whole kernel: header, scene, shared declarations, the functions the lighting needs,
@@ -16,7 +16,8 @@ pub(super) fn kernel(scene: &SceneWgsl, options: &KernelOptions) -> String {
     let mut k = header(scene, options);
     k.push_str(&scene.source);
     k.push_str(&declarations());
-    k.push_str(&march(options.trace));
+    let trace = options.stage == Stage::Trace;
+    k.push_str(&march(trace));
     if shaded {
         k.push_str(&normal(scene, lighting.normals));
         if lighting.shadows != Shadows::Off {
@@ -26,11 +27,16 @@ pub(super) fn kernel(scene: &SceneWgsl, options: &KernelOptions) -> String {
             k.push_str(&occlusion());
         }
     }
-    if options.trace {
-        k.push_str(TRACE_MAIN);
-    } else {
-        k.push_str(&render_pixel(scene, options));
-        k.push_str(&render_main());
+    match options.stage {
+        Stage::Trace => k.push_str(TRACE_MAIN),
+        Stage::Compute => {
+            k.push_str(&render_pixel(scene, options));
+            k.push_str(&render_main());
+        }
+        Stage::Fragment => {
+            k.push_str(&render_pixel(scene, options));
+            k.push_str(FRAGMENT_MAIN);
+        }
     }
     k
 }
@@ -46,26 +52,33 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
          //   offset 48: resolution: vec2<u32>    offset 56: tile_origin: vec2<u32>\n\
          //   offset 64: tile_size: vec2<u32>     offset 72: max_steps: u32\n",
     );
-    if options.trace {
-        h.push_str(
+    match options.stage {
+        Stage::Trace => h.push_str(
             "// @group(0) @binding(1) var<storage, read_write> traced: TraceOut: outcome u32 (0 hit,\n\
              //   1 miss, 2 limit), steps u32, t f32, origin vec3<f32> (offset 16), dir vec3<f32>\n\
              //   (offset 32), then from offset 48 max_steps samples vec2<f32>(t, d)\n\
              // @group(0) @binding(2) var<uniform> ray: TraceRay (32 bytes): origin vec3<f32>,\n\
              //   from_pixel u32 (1: the ray of pixel frame.tile_origin), dir vec3<f32>\n",
-        );
-    } else {
-        h.push_str(
+        ),
+        Stage::Fragment => h.push_str(
+            "// Entry points: vs_main (vertex: a full-screen triangle from vertex_index 0..3, no\n\
+             //   vertex buffers) and fs_main (fragment: the shaded colour, alpha 1, clamped to\n\
+             //   [0, 1] without gamma; render to an rgba8unorm target). Set frame.resolution to the\n\
+             //   target's size; tile_origin, tile_size are unused.\n",
+        ),
+        Stage::Compute => {
+            h.push_str(
             "// @group(0) @binding(1) var<storage, read_write> pixels: array<Pixel>, one per pixel of\n\
              //   the tile, row by row (48 bytes each): color vec3<f32>, t f32, normal vec3<f32>,\n\
              //   outcome u32 (0 hit, 1 miss, 2 limit), steps u32 (marching), evaluations u32 (all)\n",
         );
-        writeln!(
-            h,
-            "// Dispatch: ceil(tile_size / ({}, {})) workgroups.",
-            WORKGROUP[0], WORKGROUP[1]
-        )
-        .unwrap();
+            writeln!(
+                h,
+                "// Dispatch: ceil(tile_size / ({}, {})) workgroups.",
+                WORKGROUP[0], WORKGROUP[1]
+            )
+            .unwrap();
+        }
     }
     match &scene.uniforms {
         Some(u) => writeln!(
@@ -355,6 +368,22 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {{
         WORKGROUP[0], WORKGROUP[1]
     )
 }
+
+const FRAGMENT_MAIN: &str = "
+@vertex
+fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    let uv = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
+    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+}
+
+// WebGPU's fragment position counts from the top-left with pixel centres at .5: the same
+// pixel (x, y) as the compute kernel's.
+@fragment
+fn fs_main(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    let p = render_pixel(vec2<u32>(position.xy));
+    return vec4<f32>(clamp(p.color, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+}
+";
 
 const TRACE_MAIN: &str = "
 struct TraceRay {

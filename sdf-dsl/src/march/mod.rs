@@ -18,7 +18,7 @@ pub mod shade;
 
 pub use float::{Float, TINY};
 pub use picture::Picture;
-pub use render::{Field, Tapes, pixel, render, trace, trace_pixel};
+pub use render::{Field, Tapes, pixel, render, render_with_progress, trace, trace_pixel};
 pub use shade::{Lighting, NormalMethod, Shading, Shadows};
 
 use glam::Vec3;

@@ -65,6 +65,15 @@ impl<F: Float> Field<'_, F> {
 
 /// Renders `view` on the CPU in precision `F`.
 pub fn render<F: Float>(program: &Program, view: &View) -> Result<Render<F>, ViewError> {
+    render_with_progress(program, view, &|| {})
+}
+
+/// [`render`], calling `row_done` after each row (from any thread), for progress bars.
+pub fn render_with_progress<F: Float>(
+    program: &Program,
+    view: &View,
+    row_done: &(dyn Fn() + Sync),
+) -> Result<Render<F>, ViewError> {
     view.validate()?;
     let tapes = Tapes::new(program);
     let (w, h) = (view.width, view.height);
@@ -72,9 +81,9 @@ pub fn render<F: Float>(program: &Program, view: &View) -> Result<Render<F>, Vie
         .into_par_iter()
         .flat_map_iter(|y| {
             let mut field = tapes.field::<F>(&view.params);
-            (0..w)
-                .map(move |x| pixel(&mut field, view, x, y))
-                .collect::<Vec<_>>()
+            let row: Vec<_> = (0..w).map(|x| pixel(&mut field, view, x, y)).collect();
+            row_done();
+            row
         })
         .collect();
     Ok(Render {

@@ -81,7 +81,7 @@ impl Gpu {
             program,
             &KernelOptions {
                 lighting: *lighting,
-                trace: false,
+                stage: kernel::Stage::Compute,
             },
         )?;
         self.renderer_from_wgsl(&kernel.source, kernel.scene.uniforms)
@@ -127,7 +127,7 @@ impl Gpu {
             program,
             &KernelOptions {
                 lighting: view.lighting,
-                trace: true,
+                stage: kernel::Stage::Trace,
             },
         )?;
         let pipeline = self.pipeline("trace", &kernel.source)?;

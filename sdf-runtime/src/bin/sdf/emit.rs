@@ -1,0 +1,137 @@
+//! `sdf emit`: the scene as a validated shader, in WGSL or another language, or a page.
+
+use std::path::PathBuf;
+
+use clap::ValueEnum;
+use sdf_runtime::codegen::kernel::{KernelOptions, Stage, emit_kernel};
+use sdf_runtime::codegen::translate::{EntryStage, Lang, translate};
+use sdf_runtime::codegen::{CodegenError, WgslOptions, emit_scene};
+
+use crate::files::write_atomically;
+use crate::options::{Common, load};
+use crate::{Failure, html};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum StageKind {
+    /// A complete raymarch compute kernel.
+    Compute,
+    /// A vertex + fragment pair drawing a full-screen triangle.
+    Fragment,
+    /// Only the scene's functions, to include in one's own shader.
+    Sdf,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum LangKind {
+    Wgsl,
+    Glsl,
+    Spv,
+    Msl,
+    Hlsl,
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    scene: Option<PathBuf>,
+    /// Write here instead of standard output.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    #[arg(long, value_enum, default_value_t = StageKind::Sdf)]
+    stage: StageKind,
+    /// The language, translated from the validated WGSL by naga (GLSL writes the compute or
+    /// the fragment shader; the vertex shader is the three-line full-screen triangle).
+    #[arg(long, value_enum, default_value_t = LangKind::Wgsl)]
+    lang: LangKind,
+    /// Put in front of every generated name (`--stage sdf` only).
+    #[arg(long, default_value = "")]
+    prefix: String,
+    /// Also emit the forward-mode gradient function (`--stage sdf` only).
+    #[arg(long)]
+    gradient: bool,
+    /// Write a self-contained WebGPU page running the fragment shader, with orbit controls.
+    #[arg(long)]
+    html: Option<PathBuf>,
+    #[command(flatten)]
+    common: Common,
+}
+
+fn codegen_failure(e: CodegenError) -> Failure {
+    match e {
+        CodegenError::BadPrefix(_) => Failure::bad_input(e),
+        other => Failure::runtime(other),
+    }
+}
+
+pub fn run(args: Args) -> Result<(), Failure> {
+    let (name, scene, program) = load(args.scene.as_deref())?;
+    let view = args.common.view(&scene, &program)?;
+    if args.stage != StageKind::Sdf && (!args.prefix.is_empty() || args.gradient) {
+        return Err(Failure::bad_input(
+            "--prefix and --gradient apply to --stage sdf (the kernels name the scene's functions scene_*)",
+        ));
+    }
+    let kernel = |stage| {
+        emit_kernel(
+            &program,
+            &KernelOptions {
+                lighting: view.lighting,
+                stage,
+            },
+        )
+        .map(|k| k.source)
+        .map_err(codegen_failure)
+    };
+    let wgsl = match args.stage {
+        StageKind::Compute => kernel(Stage::Compute)?,
+        StageKind::Fragment => kernel(Stage::Fragment)?,
+        StageKind::Sdf => {
+            let options = WgslOptions {
+                prefix: args.prefix.clone(),
+                gradient: args.gradient,
+                ..WgslOptions::default()
+            };
+            emit_scene(&program, &options)
+                .map_err(codegen_failure)?
+                .source
+        }
+    };
+    let lang = match args.lang {
+        LangKind::Wgsl => Lang::Wgsl,
+        LangKind::Glsl => Lang::Glsl,
+        LangKind::Spv => Lang::Spv,
+        LangKind::Msl => Lang::Msl,
+        LangKind::Hlsl => Lang::Hlsl,
+    };
+    let entry = match args.stage {
+        StageKind::Compute => Some(("main", EntryStage::Compute)),
+        StageKind::Fragment => Some(("fs_main", EntryStage::Fragment)),
+        StageKind::Sdf if lang != Lang::Wgsl => {
+            return Err(Failure::bad_input(
+                "--lang other than wgsl needs --stage compute or fragment (a module of functions has no entry point to translate)",
+            ));
+        }
+        StageKind::Sdf => None,
+    };
+    let bytes = translate(&wgsl, lang, entry).map_err(codegen_failure)?;
+    if let Some(page) = &args.html {
+        let fragment = emit_kernel(
+            &program,
+            &KernelOptions {
+                lighting: view.lighting,
+                stage: Stage::Fragment,
+            },
+        )
+        .map_err(codegen_failure)?;
+        write_atomically(page, html::page(&name, &fragment, &view).as_bytes())?;
+    }
+    match &args.output {
+        Some(path) => write_atomically(path, &bytes),
+        None if args.html.is_some() => Ok(()),
+        None => {
+            use std::io::Write;
+            std::io::stdout()
+                .write_all(&bytes)
+                .map_err(|e| Failure::runtime(format!("cannot write to standard output: {e}")))
+        }
+    }
+}

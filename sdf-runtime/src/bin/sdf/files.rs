@@ -1,0 +1,58 @@
+//! Output files, written atomically, and progress bars that only a terminal sees.
+
+use std::io::IsTerminal;
+use std::path::Path;
+
+use crate::Failure;
+
+/// Writes a file through a temporary file and a rename, so no half-written output remains.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .ok_or_else(|| Failure::bad_input(format!("{} is not a file name", path.display())))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let fail =
+        |e: std::io::Error| Failure::runtime(format!("cannot write {}: {e}", path.display()));
+    std::fs::write(&tmp, bytes).map_err(fail)?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        fail(e)
+    })
+}
+
+/// PNG bytes of an 8-bit RGB image.
+pub fn png(width: u32, height: u32, rgb: Vec<u8>) -> Result<Vec<u8>, Failure> {
+    let image = image::RgbImage::from_raw(width, height, rgb)
+        .ok_or_else(|| Failure::runtime("the image has the wrong size"))?;
+    let mut bytes = Vec::new();
+    image
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| Failure::runtime(format!("cannot encode the PNG: {e}")))?;
+    Ok(bytes)
+}
+
+/// A progress bar on standard error when it is a terminal; hidden otherwise.
+pub fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(len);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({eta})")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(what.to_string());
+    bar
+}

@@ -1,0 +1,223 @@
+//! The options every command shares, and what they turn into: the scene, its Program, the
+//! View and the backend.
+
+use std::path::{Path, PathBuf};
+
+use clap::ValueEnum;
+use glam::Vec3;
+use sdf_runtime::dsl::march::{self, Lighting, MarchSettings, NormalMethod, Shadows, View};
+use sdf_runtime::dsl::syntax::render_error;
+use sdf_runtime::dsl::{Camera, Program, Scene};
+use sdf_runtime::gpu::{Gpu, GpuError};
+
+use crate::Failure;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BackendKind {
+    Gpu,
+    Cpu,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Normals {
+    Central,
+    Tetrahedron,
+    Gradient,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ShadowKind {
+    Off,
+    Hard,
+    Soft,
+}
+
+/// COMMON: one options struct for every command, so that any rendered pixel can be re-traced
+/// and re-checked with the same settings.
+#[derive(clap::Args, Clone, Debug)]
+pub struct Common {
+    #[arg(long, default_value_t = 800)]
+    pub width: u32,
+    #[arg(long, default_value_t = 600)]
+    pub height: u32,
+    /// Where to run: the GPU, or the CPU mirror. Without it, the GPU when there is one, else
+    /// the CPU (with a note).
+    #[arg(long, value_enum)]
+    pub backend: Option<BackendKind>,
+    /// Camera position X,Y,Z (default: the scene's camera, else 0,0,-3).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub camera: Option<Vec3>,
+    /// The point the camera looks at, X,Y,Z.
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub look_at: Option<Vec3>,
+    /// The chapter's zoom (higher is narrower).
+    #[arg(long)]
+    pub zoom: Option<f32>,
+    /// Direction towards the light X,Y,Z (default: the scene's, else 1,1,-1).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub light: Option<Vec3>,
+    /// The marching method (`sphere`: the chapter's loop).
+    #[arg(long, default_value = "sphere")]
+    pub method: String,
+    #[arg(long, default_value_t = 100)]
+    pub max_steps: u32,
+    /// Hit when the distance falls below this.
+    #[arg(long, default_value_t = 0.001)]
+    pub eps: f32,
+    /// Miss when t exceeds this.
+    #[arg(long, default_value_t = 100.0)]
+    pub max_dist: f32,
+    /// Set a scene parameter: NAME=VALUE (repeatable).
+    #[arg(long = "param", value_name = "NAME=VALUE")]
+    pub params: Vec<String>,
+    /// How shading normals are computed.
+    #[arg(long, value_enum, default_value_t = Normals::Central)]
+    pub normals: Normals,
+    #[arg(long, value_enum, default_value_t = ShadowKind::Off)]
+    pub shadows: ShadowKind,
+    /// Ambient occlusion.
+    #[arg(long)]
+    pub ao: bool,
+}
+
+pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
+    let values: Result<Vec<f32>, _> = s.split(',').map(|p| p.trim().parse::<f32>()).collect();
+    match values {
+        Ok(v) if v.len() == 3 && v.iter().all(|c| c.is_finite()) => Ok(Vec3::new(v[0], v[1], v[2])),
+        _ => Err(format!("expected three finite numbers X,Y,Z, got `{s}`")),
+    }
+}
+
+/// The scene file (or the default scene), parsed and lowered; errors with file, line, column
+/// and a caret.
+pub fn load(path: Option<&Path>) -> Result<(String, Scene, Program), Failure> {
+    let (name, source) = match path {
+        None => (
+            "<default scene>".to_string(),
+            sdf_runtime::DEFAULT_SCENE.to_string(),
+        ),
+        Some(p) => {
+            let source = std::fs::read_to_string(p)
+                .map_err(|e| Failure::bad_input(format!("cannot read {}: {e}", p.display())))?;
+            (p.display().to_string(), source)
+        }
+    };
+    let scene = sdf_runtime::dsl::parse_scene(&source).map_err(|e| Failure {
+        code: 2,
+        message: render_error(&name, &source, e.span, &e.message),
+    })?;
+    let program = sdf_runtime::dsl::lower(&scene.shape).map_err(|e| Failure {
+        code: 2,
+        message: render_error(&name, &source, e.span, &e.message),
+    })?;
+    Ok((name, scene, program))
+}
+
+/// A short name of a scene for reports.
+pub fn scene_name(path: Option<&PathBuf>) -> String {
+    path.and_then(|p| p.file_stem())
+        .map_or("default".into(), |s| s.to_string_lossy().into_owned())
+}
+
+impl Common {
+    /// The View these options describe for `scene`, checked.
+    pub fn view(&self, scene: &Scene, program: &Program) -> Result<View, Failure> {
+        if self.method != "sphere" {
+            return Err(Failure::bad_input(format!(
+                "unknown --method `{}`; the methods are: sphere",
+                self.method
+            )));
+        }
+        let base = scene.camera.unwrap_or_default();
+        let camera = Camera {
+            position: self.camera.unwrap_or(base.position),
+            look_at: self.look_at.unwrap_or(base.look_at),
+            zoom: self.zoom.unwrap_or(base.zoom),
+        };
+        let view = View {
+            camera,
+            light: self
+                .light
+                .or(scene.light)
+                .unwrap_or_else(march::default_light),
+            settings: MarchSettings {
+                max_steps: self.max_steps,
+                epsilon: self.eps,
+                max_dist: self.max_dist,
+            },
+            lighting: Lighting {
+                normals: match self.normals {
+                    Normals::Central => NormalMethod::Central,
+                    Normals::Tetrahedron => NormalMethod::Tetrahedron,
+                    Normals::Gradient => NormalMethod::Gradient,
+                },
+                shadows: match self.shadows {
+                    ShadowKind::Off => Shadows::Off,
+                    ShadowKind::Hard => Shadows::Hard,
+                    ShadowKind::Soft => Shadows::Soft,
+                },
+                occlusion: self.ao,
+                ..Lighting::default()
+            },
+            width: self.width,
+            height: self.height,
+            params: param_values(program, &self.params)?,
+        };
+        view.validate()?;
+        Ok(view)
+    }
+
+    /// The GPU, if this command should use one: `--backend gpu` insists (no adapter is exit
+    /// 3), no `--backend` falls back to the CPU with a note on standard error.
+    pub fn gpu(&self) -> Result<Option<Gpu>, Failure> {
+        match self.backend {
+            Some(BackendKind::Cpu) => Ok(None),
+            Some(BackendKind::Gpu) => Ok(Some(Gpu::new()?)),
+            None => match Gpu::new() {
+                Ok(gpu) => Ok(Some(gpu)),
+                Err(e @ (GpuError::NoAdapter(_) | GpuError::Device(_))) => {
+                    eprintln!("note: {e}; using the CPU");
+                    Ok(None)
+                }
+                Err(e) => Err(e.into()),
+            },
+        }
+    }
+}
+
+/// `--param NAME=VALUE` values in `Program::params` order (defaults elsewhere).
+pub fn param_values(program: &Program, given: &[String]) -> Result<Vec<f32>, Failure> {
+    let params = program.params();
+    let mut values: Vec<f32> = params.iter().map(|p| p.default).collect();
+    for item in given {
+        let Some((name, value)) = item.split_once('=') else {
+            return Err(Failure::bad_input(format!(
+                "--param expects NAME=VALUE, got `{item}`"
+            )));
+        };
+        let index = params
+            .iter()
+            .position(|p| p.name == name.trim())
+            .ok_or_else(|| {
+                let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
+                Failure::bad_input(format!(
+                    "the scene has no parameter `{}` (its parameters: {})",
+                    name.trim(),
+                    if names.is_empty() {
+                        "none".into()
+                    } else {
+                        names.join(", ")
+                    }
+                ))
+            })?;
+        values[index] = match value.trim().parse::<f32>() {
+            Ok(v) if v.is_finite() => v,
+            _ => {
+                return Err(Failure::bad_input(format!(
+                    "--param {name}: `{value}` is not a finite number"
+                )));
+            }
+        };
+    }
+    Ok(values)
+}

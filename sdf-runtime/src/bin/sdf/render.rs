@@ -1,0 +1,180 @@
+//! `sdf render`: a PNG of one view, optionally supersampled, with the AOVs in OpenEXR.
+
+use std::path::PathBuf;
+
+use clap::ValueEnum;
+use sdf_runtime::dsl::Program;
+use sdf_runtime::dsl::march::{self, MAX_SIDE, Picture, Render, Shading, View};
+use sdf_runtime::gpu::Gpu;
+
+use crate::Failure;
+use crate::files::{png, progress, write_atomically};
+use crate::options::{Common, load};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ViewKind {
+    /// The chapter's live raymarcher: ambient, diffuse and specular.
+    Shaded,
+    /// The chapter's complete example: grey 1 - 0.1 t on hits.
+    Basic,
+    /// Depth of hits, near white to far dark.
+    Depth,
+    /// Normals as colours.
+    Normal,
+    /// The chapter's step-count picture, green (few) to red (many).
+    Steps,
+    /// Hits green, misses black, iteration limits red.
+    Outcome,
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// A `.sdf` scene file; without one, the chapter's live raymarcher (a unit sphere).
+    scene: Option<PathBuf>,
+    #[arg(short, long, default_value = "out.png")]
+    output: PathBuf,
+    #[arg(long, value_enum, default_value_t = ViewKind::Shaded)]
+    view: ViewKind,
+    /// N x N samples a pixel (1 to 8), averaged.
+    #[arg(long, default_value_t = 1)]
+    aa: u32,
+    /// Also write depth, normal, steps, evaluations and outcome as float channels of an
+    /// OpenEXR file (one sample a pixel, at the output size).
+    #[arg(long)]
+    aov: Option<PathBuf>,
+    #[command(flatten)]
+    common: Common,
+}
+
+/// Renders on the GPU when there is one, else on the CPU (with a progress bar on a terminal);
+/// returns the render and the name of what made it.
+pub fn render_on(
+    gpu: Option<&Gpu>,
+    program: &Program,
+    view: &View,
+) -> Result<(Render, String), Failure> {
+    match gpu {
+        Some(gpu) => {
+            let frame = gpu.render(program, view)?;
+            Ok((frame.render, gpu.adapter().to_string()))
+        }
+        None => {
+            let bar = progress(view.height as u64, "rendering on the CPU");
+            let render = march::render_with_progress::<f32>(program, view, &|| bar.inc(1))?;
+            bar.finish_and_clear();
+            Ok((render, "CPU".into()))
+        }
+    }
+}
+
+pub fn run(args: Args) -> Result<(), Failure> {
+    let (_, scene, program) = load(args.scene.as_deref())?;
+    let mut view = args.common.view(&scene, &program)?;
+    if args.view == ViewKind::Basic {
+        view.lighting.shading = Shading::Basic;
+    }
+    let picture = match args.view {
+        ViewKind::Shaded | ViewKind::Basic => Picture::Color,
+        ViewKind::Depth => Picture::Depth,
+        ViewKind::Normal => Picture::Normal,
+        ViewKind::Steps => Picture::Steps,
+        ViewKind::Outcome => Picture::Outcome,
+    };
+    let n = args.aa;
+    if !(1..=8).contains(&n) {
+        return Err(Failure::bad_input(format!(
+            "--aa must be between 1 and 8, got {n}"
+        )));
+    }
+    if view.width * n > MAX_SIDE || view.height * n > MAX_SIDE {
+        return Err(Failure::bad_input(format!(
+            "--aa {n} at {} x {} needs {} x {} samples, over the limit of {MAX_SIDE} a side",
+            view.width,
+            view.height,
+            view.width * n,
+            view.height * n
+        )));
+    }
+    let gpu = args.common.gpu()?;
+    let sampled = View {
+        width: view.width * n,
+        height: view.height * n,
+        ..view.clone()
+    };
+    let (render, backend) = render_on(gpu.as_ref(), &program, &sampled)?;
+    let rgb = downsample(
+        &render.rgb8(picture, view.settings.max_steps),
+        render.width,
+        n,
+    );
+    write_atomically(&args.output, &png(view.width, view.height, rgb)?)?;
+    if let Some(path) = &args.aov {
+        let single = if n == 1 {
+            render
+        } else {
+            render_on(gpu.as_ref(), &program, &view)?.0
+        };
+        write_atomically(path, &aov_exr(&single)?)?;
+    }
+    eprintln!(
+        "wrote {} ({} x {}, {n} x {n} samples a pixel, {backend})",
+        args.output.display(),
+        view.width,
+        view.height
+    );
+    Ok(())
+}
+
+/// The mean of each n x n block of an RGB image `width` samples wide.
+fn downsample(rgb: &[u8], width: u32, n: u32) -> Vec<u8> {
+    if n == 1 {
+        return rgb.to_vec();
+    }
+    let (w, n) = (width as usize, n as usize);
+    let h = rgb.len() / 3 / w;
+    let mut out = Vec::with_capacity(rgb.len() / (n * n));
+    for by in 0..h / n {
+        for bx in 0..w / n {
+            for c in 0..3 {
+                let mut sum = 0u32;
+                for dy in 0..n {
+                    for dx in 0..n {
+                        sum += rgb[((by * n + dy) * w + bx * n + dx) * 3 + c] as u32;
+                    }
+                }
+                out.push(((sum as f64) / (n * n) as f64).round() as u8);
+            }
+        }
+    }
+    out
+}
+
+/// The arbitrary output values as an OpenEXR image of f32 channels.
+fn aov_exr(render: &Render) -> Result<Vec<u8>, Failure> {
+    use exr::prelude::*;
+    let px = &render.pixels;
+    let channel = |name: &str, f: &dyn Fn(&march::Pixel) -> f32| {
+        AnyChannel::new(name, FlatSamples::F32(px.iter().map(f).collect()))
+    };
+    let channels = AnyChannels::sort(SmallVec::from_vec(vec![
+        channel("depth", &|p| p.ray.t),
+        channel("normal.X", &|p| p.normal.x),
+        channel("normal.Y", &|p| p.normal.y),
+        channel("normal.Z", &|p| p.normal.z),
+        channel("steps", &|p| p.ray.steps as f32),
+        channel("evaluations", &|p| p.evaluations as f32),
+        channel("outcome", &|p| p.ray.outcome.code() as f32),
+    ]));
+    let layer = Layer::new(
+        (render.width as usize, render.height as usize),
+        LayerAttributes::named("aov"),
+        Encoding::FAST_LOSSLESS,
+        channels,
+    );
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    Image::from_layer(layer)
+        .write()
+        .to_buffered(&mut bytes)
+        .map_err(|e| Failure::runtime(format!("cannot encode the EXR: {e}")))?;
+    Ok(bytes.into_inner())
+}
