@@ -86,3 +86,282 @@ fn emit_prints_validated_wgsl() {
     let bad = sdf(&["emit", "--prefix", "__"]);
     assert_eq!(bad.status.code(), Some(2));
 }
+
+fn examples() -> Vec<String> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .expect("examples/")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "sdf"))
+        .map(|p| p.to_str().expect("utf-8").to_string())
+        .collect();
+    files.sort();
+    files
+}
+
+fn ok(args: &[&str]) -> std::process::Output {
+    let run = sdf(args);
+    assert!(
+        run.status.success(),
+        "sdf {args:?}: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    run
+}
+
+#[test]
+fn every_example_renders_on_both_backends_and_cross_checks() {
+    let files = examples();
+    assert!(files.len() >= 12, "{files:?}");
+    for file in &files {
+        for backend in ["cpu", "gpu"] {
+            let out = temp(&format!("example-{backend}.png"));
+            ok(&[
+                "render",
+                file,
+                "--backend",
+                backend,
+                "-o",
+                out.to_str().unwrap(),
+                "--width",
+                "64",
+                "--height",
+                "48",
+            ]);
+            assert_eq!(image::open(&out).expect("a PNG").width(), 64);
+        }
+    }
+    let mut args = vec!["check", "--json", "--width", "96", "--height", "72"];
+    args.extend(files.iter().map(String::as_str));
+    let run = ok(&args);
+    let report: serde_json::Value = serde_json::from_slice(&run.stdout).expect("JSON");
+    assert_eq!(report["unexplained"], 0, "{report:#}");
+    let (explained, pixels) = (
+        report["explained"].as_u64().unwrap(),
+        report["pixels"].as_u64().unwrap(),
+    );
+    assert!(
+        explained * 100 <= pixels,
+        "{explained} of {pixels} explained"
+    );
+    assert_eq!(report["scenes"].as_array().unwrap().len(), files.len());
+    assert!(report["adapter"].as_str().is_some_and(|a| !a.is_empty()));
+}
+
+#[test]
+fn trace_of_the_central_pixel_hits_at_t_2() {
+    for backend in ["gpu", "cpu"] {
+        let run = ok(&[
+            "trace",
+            "--pixel",
+            "400,300",
+            "--json",
+            "--backend",
+            backend,
+        ]);
+        let trace: serde_json::Value = serde_json::from_slice(&run.stdout).expect("JSON");
+        assert_eq!(trace["outcome"], "hit");
+        assert!(
+            (trace["t"].as_f64().unwrap() - 2.0).abs() < 0.001,
+            "{trace}"
+        );
+        assert_eq!(
+            trace["samples"].as_array().unwrap().len() as u64,
+            trace["steps"].as_u64().unwrap()
+        );
+        assert_eq!(trace["backend"], backend);
+    }
+    // The chapter's text, and the concept figure.
+    let svg = temp("ray.svg");
+    let run = ok(&[
+        "trace",
+        "--origin",
+        "0,0,-4",
+        "--dir",
+        "0,0,1",
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8(run.stdout).expect("utf-8");
+    assert!(text.starts_with("Step 1 of 2 | Distance: 3.000"), "{text}");
+    let figure = std::fs::read_to_string(&svg).expect("an SVG");
+    assert!(
+        figure.starts_with("<svg") && figure.matches("<circle").count() >= 4,
+        "{figure}"
+    );
+}
+
+#[test]
+fn every_emit_stage_validates_and_the_compute_kernel_runs() {
+    let scene = &examples()
+        .into_iter()
+        .find(|f| f.ends_with("csg.sdf"))
+        .expect("csg.sdf");
+    for stage in ["compute", "fragment", "sdf"] {
+        let wgsl = String::from_utf8(ok(&["emit", scene, "--stage", stage]).stdout).expect("utf-8");
+        sdf_runtime::codegen::validate_wgsl(&wgsl).unwrap_or_else(|e| panic!("{stage}: {e}"));
+        assert!(
+            wgsl.starts_with("//"),
+            "{stage}: a header comment documents the bindings"
+        );
+    }
+    // The emitted compute kernel, run as it is, renders what the CPU renders.
+    let wgsl = String::from_utf8(ok(&["emit", scene, "--stage", "compute"]).stdout).expect("utf-8");
+    let gpu = sdf_runtime::gpu::Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers)");
+    let source = std::fs::read_to_string(scene).expect("reads");
+    let parsed = sdf_runtime::dsl::parse_scene(&source).expect("parses");
+    let program = sdf_runtime::dsl::lower(&parsed.shape).expect("lowers");
+    let view = sdf_runtime::dsl::march::View {
+        camera: parsed.camera.expect("the example has a camera"),
+        ..sdf_runtime::dsl::march::View::sized(64, 48)
+    };
+    let frame = gpu
+        .renderer_from_wgsl(&wgsl, None)
+        .expect("compiles")
+        .render(&view)
+        .expect("renders");
+    let report = sdf_runtime::check::cross_check(&program, &view, &frame.render, gpu.adapter())
+        .expect("checks");
+    assert!(report.passed() && report.agree > 0, "{}", report.summary());
+}
+
+#[test]
+fn other_languages_pass_their_own_validators() {
+    let dir = temp("langs");
+    std::fs::create_dir_all(&dir).expect("dir");
+    for (stage, glsl_stage) in [("compute", "comp"), ("fragment", "frag")] {
+        let glsl = dir.join(format!("scene.{glsl_stage}"));
+        ok(&[
+            "emit",
+            "--stage",
+            stage,
+            "--lang",
+            "glsl",
+            "-o",
+            glsl.to_str().unwrap(),
+        ]);
+        let check = Command::new("glslangValidator")
+            .arg(&glsl)
+            .output()
+            .expect("glslangValidator (apt-get install glslang-tools)");
+        assert!(
+            check.status.success(),
+            "{stage}: {}",
+            String::from_utf8_lossy(&check.stdout)
+        );
+        let spv = dir.join(format!("{stage}.spv"));
+        ok(&[
+            "emit",
+            "--stage",
+            stage,
+            "--lang",
+            "spv",
+            "-o",
+            spv.to_str().unwrap(),
+        ]);
+        let check = Command::new("spirv-val")
+            .arg(&spv)
+            .output()
+            .expect("spirv-val (apt-get install spirv-tools)");
+        assert!(
+            check.status.success(),
+            "{stage}: {}",
+            String::from_utf8_lossy(&check.stderr)
+        );
+        // No Metal or DirectX compiler here: the translations are at least written whole.
+        for (lang, needle) in [("msl", "kernel void"), ("hlsl", "[numthreads(8, 8, 1)]")] {
+            let text = String::from_utf8(ok(&["emit", "--stage", stage, "--lang", lang]).stdout)
+                .expect("utf-8");
+            if stage == "compute" {
+                assert!(text.contains(needle), "{lang}: {text}");
+            }
+        }
+    }
+    let bad = sdf(&["emit", "--stage", "sdf", "--lang", "glsl"]);
+    assert_eq!(bad.status.code(), Some(2));
+}
+
+#[test]
+fn views_supersampling_and_aovs() {
+    for view in ["shaded", "basic", "depth", "normal", "steps", "outcome"] {
+        let out = temp(&format!("view-{view}.png"));
+        ok(&[
+            "render",
+            "--view",
+            view,
+            "--backend",
+            "cpu",
+            "-o",
+            out.to_str().unwrap(),
+            "--width",
+            "40",
+            "--height",
+            "30",
+        ]);
+        let png = image::open(&out).expect("a PNG").to_rgb8();
+        assert_ne!(
+            png.get_pixel(20, 15).0,
+            [0, 0, 0],
+            "{view}: the sphere shows"
+        );
+    }
+    let out = temp("aa.png");
+    let aov = temp("aov.exr");
+    ok(&[
+        "render",
+        "--aa",
+        "3",
+        "-o",
+        out.to_str().unwrap(),
+        "--aov",
+        aov.to_str().unwrap(),
+        "--width",
+        "40",
+        "--height",
+        "30",
+    ]);
+    assert_eq!(image::open(&out).expect("a PNG").width(), 40);
+    let exr = exr::prelude::read_all_flat_layers_from_file(&aov).expect("an EXR");
+    let layer = &exr.layer_data[0];
+    assert_eq!((layer.size.0, layer.size.1), (40, 30));
+    let names: Vec<String> = layer
+        .channel_data
+        .list
+        .iter()
+        .map(|c| c.name.to_string())
+        .collect();
+    for want in ["depth", "normal.X", "steps", "evaluations", "outcome"] {
+        assert!(names.iter().any(|n| n == want), "{names:?}");
+    }
+    let depth = layer
+        .channel_data
+        .list
+        .iter()
+        .find(|c| c.name.to_string() == "depth")
+        .unwrap();
+    let centre = match &depth.sample_data {
+        exr::prelude::FlatSamples::F32(v) => v[15 * 40 + 20],
+        _ => panic!("depth is f32"),
+    };
+    assert!((centre - 2.0).abs() < 0.01, "{centre}");
+    assert_eq!(sdf(&["render", "--aa", "9"]).status.code(), Some(2));
+}
+
+#[test]
+fn more_bad_input_exits_2_without_a_panic() {
+    for args in [
+        &["trace"][..],
+        &["trace", "--pixel", "900,10"],
+        &["trace", "--pixel", "1"],
+        &["render", "--param", "nope=1"],
+        &["render", "--method", "warp"],
+        &["render", "--eps", "-1"],
+        &["emit", "--stage", "compute", "--prefix", "x_"],
+        &["check", "--max-steps", "0"],
+    ] {
+        let run = sdf(args);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}
