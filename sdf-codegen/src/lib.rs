@@ -8,8 +8,10 @@
 //! assert!(wgsl.source.contains("fn sdf(p: vec3<f32>) -> f32"));
 //! ```
 
+pub mod embed;
 mod error;
 pub mod kernel;
+pub mod rust;
 pub mod translate;
 mod validate;
 pub mod wgsl;

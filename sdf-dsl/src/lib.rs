@@ -25,10 +25,10 @@ pub mod syntax;
 
 pub use num::{Num, V2, V3, param, vec2, vec3};
 pub use program::{Program, lower};
-pub use scene::{Camera, EmbeddedScene, Scene};
+pub use scene::{__private, Camera, EmbeddedScene, ParamValues, Scene};
 pub use shape::Shape;
 pub use span::Span;
-pub use syntax::{ParseError, parse_scene};
+pub use syntax::{ParseError, parse_embedded, parse_scene};
 
 /// Everything needed to write scenes with the builder API and evaluate them.
 pub mod prelude {

@@ -27,3 +27,15 @@ fn parse_and_lower(bencher: divan::Bencher, nodes: usize) {
         sdf_dsl::lower(&scene.shape).expect("lowers")
     });
 }
+
+/// The expansion of `sdf!{}` (parse the tokens, lower, print and validate the WGSL, generate
+/// the native functions and the parameter struct) for a 200-node scene: the time the macro
+/// adds to a build.
+#[divan::bench(sample_count = 20)]
+fn macro_expansion_200_nodes(bencher: divan::Bencher) {
+    let tokens: proc_macro2::TokenStream =
+        sdf_tests::scenes::generated(200).parse().expect("tokens");
+    bencher.bench_local(|| {
+        sdf_codegen::embed::expand(divan::black_box(tokens.clone())).expect("expands")
+    });
+}

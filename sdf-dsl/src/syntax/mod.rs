@@ -16,6 +16,7 @@ pub use error::{ParseError, render_error};
 pub use parser::{Parsed, RustBlock};
 
 use crate::scene::Scene;
+use crate::span::Span;
 
 /// The deepest nesting of brackets, braces and parentheses a scene may use.
 pub const MAX_NESTING: usize = 256;
@@ -36,6 +37,17 @@ pub fn parse_text(source: &str) -> Result<Scene, Vec<ParseError>> {
     parse_tokens(tokens, false)
         .map(|p| p.scene)
         .map_err(|f| f.errors)
+}
+
+/// Parses the text of an `sdf!{}` body again at run time (braced Rust expressions allowed,
+/// standing for their parameters): how an embedded scene gets its `Scene` value.
+pub fn parse_embedded(source: &str) -> Result<Scene, ParseError> {
+    let tokens: TokenStream = source
+        .parse()
+        .map_err(|e: proc_macro2::LexError| ParseError::at(Span::default(), e.to_string()))?;
+    parse_tokens(tokens, true)
+        .map(|p| p.scene)
+        .map_err(|mut f| f.errors.remove(0))
 }
 
 /// Parses a token stream (the body of `sdf!{}`). With `rust_blocks`, a braced Rust expression

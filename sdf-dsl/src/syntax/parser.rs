@@ -39,6 +39,9 @@ pub struct RustBlock {
 
 type R<T> = Result<T, ParseError>;
 
+/// The default a Rust block's parameter has for the compile-time checks.
+pub const RUST_BLOCK_DEFAULT: f32 = 1.0;
+
 #[derive(Clone)]
 enum Value {
     Num(Num),
@@ -589,7 +592,9 @@ impl State {
                 tokens,
             });
             let s = self.span(span);
-            return Ok((Value::Num(param_num(&name, 0.0, s)), span));
+            // Its value is known only at run time; the compile-time checks of arguments
+            // (positive, non-zero) see 1.
+            return Ok((Value::Num(param_num(&name, RUST_BLOCK_DEFAULT, s)), span));
         }
         if input.peek(Ident) {
             let name: Ident = input.parse().map_err(|e| self.syn_error(e))?;
