@@ -3,8 +3,8 @@
 use glam::{DVec3, Vec3};
 use sdf_dsl::march::Float;
 use sdf_dsl::march::{
-    self, Lighting, MarchSettings, NormalMethod, Outcome, Picture, Shading, Shadows, View,
-    ViewError, pixel_uv, ray_dir,
+    self, Lighting, MarchSettings, Marching, NormalMethod, Outcome, Picture, Shading, Shadows,
+    View, ViewError, pixel_uv, ray_dir,
 };
 use sdf_dsl::prelude::*;
 
@@ -110,7 +110,7 @@ fn a_ray_starting_inside_a_solid_hits_at_t_0() {
         |p: Vec3| p.length() - 1.0,
         Vec3::ZERO,
         Vec3::Z,
-        &MarchSettings::default(),
+        &Marching::plain(MarchSettings::default()),
         |_| {},
     );
     assert_eq!((ray.outcome, ray.t, ray.steps), (Outcome::Hit, 0.0, 1));
@@ -124,7 +124,7 @@ fn the_march_has_three_endings_and_records_its_samples() {
         |p: Vec3| p.length() - 1.0,
         Vec3::new(0.0, 0.0, -3.0),
         Vec3::Z,
-        &s,
+        &Marching::plain(s),
         |x| samples.push(x),
     );
     assert_eq!(hit.outcome, Outcome::Hit);
@@ -134,7 +134,7 @@ fn the_march_has_three_endings_and_records_its_samples() {
         |p: Vec3| p.length() - 1.0,
         Vec3::new(0.0, 0.0, -3.0),
         -Vec3::Z,
-        &s,
+        &Marching::plain(s),
         |_| {},
     );
     assert_eq!(miss.outcome, Outcome::Miss);
@@ -143,7 +143,7 @@ fn the_march_has_three_endings_and_records_its_samples() {
         |p: Vec3| (-p.z * 0.5).max(0.0011),
         Vec3::new(0.0, 0.0, -1.0),
         Vec3::Z,
-        &s,
+        &Marching::plain(s),
         |_| {},
     );
     assert_eq!(limit.outcome, Outcome::Limit);

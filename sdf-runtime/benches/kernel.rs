@@ -10,7 +10,7 @@
 
 use std::time::Instant;
 
-use sdf_runtime::dsl::march::{self, Lighting, View};
+use sdf_runtime::dsl::march::{self, Lighting, Method, View};
 use sdf_runtime::dsl::{Camera, Program};
 use sdf_runtime::gpu::{Gpu, Renderer};
 
@@ -138,7 +138,7 @@ fn main() {
                     ..View::sized(1920, 1080)
                 };
                 let generated = gpu
-                    .renderer(program, &Lighting::default())
+                    .renderer(program, &Lighting::default(), Method::Sphere)
                     .expect("generated kernel compiles");
                 let hand = gpu
                     .renderer_from_wgsl(&format!("{handwritten}\n{HANDWRITTEN_KERNEL}"), None)

@@ -2,7 +2,7 @@
 //! catalogue, is WGSL that naga validates, and prints only what the lighting asks for.
 
 use sdf_codegen::kernel::{KernelOptions, Stage, emit_kernel};
-use sdf_dsl::march::{Lighting, NormalMethod, Shading, Shadows};
+use sdf_dsl::march::{Lighting, Method, NormalMethod, Shading, Shadows};
 use sdf_tests::catalogue;
 
 fn all_options() -> Vec<KernelOptions> {
@@ -15,8 +15,16 @@ fn all_options() -> Vec<KernelOptions> {
         ] {
             for shadows in [Shadows::Off, Shadows::Hard, Shadows::Soft] {
                 for occlusion in [false, true] {
-                    for stage in [Stage::Compute, Stage::Trace, Stage::Fragment] {
+                    for (stage, method) in [
+                        (Stage::Compute, Method::Sphere),
+                        (Stage::Trace, Method::Sphere),
+                        (Stage::Fragment, Method::Sphere),
+                        (Stage::Compute, Method::Relaxed),
+                        (Stage::Trace, Method::Relaxed),
+                        (Stage::Fragment, Method::Relaxed),
+                    ] {
                         out.push(KernelOptions {
+                            method,
                             lighting: Lighting {
                                 shading,
                                 normals,
@@ -54,6 +62,7 @@ fn every_scene_of_the_catalogue_gives_a_valid_kernel() {
             occlusion: true,
             ..Lighting::default()
         },
+        method: Method::Relaxed,
         stage: Stage::Compute,
     };
     for case in catalogue::all() {
@@ -71,6 +80,7 @@ fn the_kernel_holds_only_what_the_lighting_needs() {
                 shading: Shading::Basic,
                 ..Lighting::default()
             },
+            method: Method::Sphere,
             stage: Stage::Compute,
         },
     )

@@ -3,7 +3,9 @@
 //! the failure paths.
 
 use sdf_codegen::kernel::{KernelOptions, TraceRay, emit_kernel};
-use sdf_dsl::march::{self, Lighting, NormalMethod, Outcome, Shading, Shadows, View, ViewError};
+use sdf_dsl::march::{
+    self, Lighting, Method, NormalMethod, Outcome, Shading, Shadows, View, ViewError,
+};
 use sdf_dsl::prelude::*;
 use sdf_runtime::check::cross_check;
 use sdf_runtime::gpu::{AdapterChoice, Gpu, GpuError};
@@ -56,18 +58,26 @@ fn the_default_scene_on_the_gpu_matches_the_cpu() {
 #[test]
 fn every_primitive_and_operation_cross_checks_with_nothing_unexplained() {
     let Some(gpu) = gpu() else { return };
-    let view = oblique(48, 36);
+    let mut view = oblique(48, 36);
     let mut explained = 0;
     let mut pixels = 0;
     let mut failures = Vec::new();
-    for case in catalogue::all() {
-        let p = case.program();
-        let frame = gpu.render(&p, &view).expect("renders");
-        let report = cross_check(&p, &view, &frame.render, gpu.adapter()).expect("checks");
-        explained += report.explained;
-        pixels += report.pixels;
-        if !report.passed() {
-            failures.push(format!("{}: {}", case.name, report.summary()));
+    for method in Method::ALL {
+        view.settings.method = method;
+        for case in catalogue::all() {
+            let p = case.program();
+            let frame = gpu.render(&p, &view).expect("renders");
+            let report = cross_check(&p, &view, &frame.render, gpu.adapter()).expect("checks");
+            explained += report.explained;
+            pixels += report.pixels;
+            if !report.passed() {
+                failures.push(format!(
+                    "{} ({}): {}",
+                    case.name,
+                    method.name(),
+                    report.summary()
+                ));
+            }
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));

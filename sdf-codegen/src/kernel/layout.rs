@@ -3,10 +3,10 @@
 //! every struct here is laid out so that a `vec3` is followed by one 4-byte scalar.
 
 use glam::Vec3;
-use sdf_dsl::march::{Outcome, Pixel, Ray, Sample, Trace, View};
+use sdf_dsl::march::{Marching, Outcome, Pixel, Ray, Sample, Trace, View};
 
 /// `struct Frame` (see the kernel's header comment for the fields).
-pub const FRAME_SIZE: usize = 80;
+pub const FRAME_SIZE: usize = 96;
 /// `struct Pixel`: colour, t, normal, outcome, steps, evaluations, padding to 16 bytes.
 pub const PIXEL_SIZE: usize = 48;
 /// `struct TraceOut` before its `samples` array of `vec2<f32>` (t, d).
@@ -42,8 +42,8 @@ impl Writer {
     }
 }
 
-/// The `Frame` uniform for one tile of `view`.
-pub fn frame_bytes(view: &View, tile: Tile) -> Vec<u8> {
+/// The `Frame` uniform for one tile of `view`, marched as `marching` says.
+pub fn frame_bytes(view: &View, marching: &Marching, tile: Tile) -> Vec<u8> {
     let mut w = Writer(Vec::with_capacity(FRAME_SIZE));
     let s = &view.settings;
     w.vec3(view.camera.position)
@@ -59,6 +59,10 @@ pub fn frame_bytes(view: &View, tile: Tile) -> Vec<u8> {
         .u32(tile.size[0])
         .u32(tile.size[1])
         .u32(s.max_steps)
+        .f32(marching.step_scale)
+        .f32(marching.threshold_slope)
+        .u32(0)
+        .u32(0)
         .u32(0);
     debug_assert_eq!(w.0.len(), FRAME_SIZE);
     w.0

@@ -19,7 +19,7 @@ pub use layout::{
 };
 
 use sdf_dsl::Program;
-use sdf_dsl::march::Lighting;
+use sdf_dsl::march::{Lighting, Method};
 
 use crate::wgsl::{SceneWgsl, WgslOptions, emit_scene};
 use crate::{CodegenError, validate_wgsl};
@@ -44,6 +44,7 @@ pub enum Stage {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct KernelOptions {
     pub lighting: Lighting,
+    pub method: Method,
     pub stage: Stage,
 }
 

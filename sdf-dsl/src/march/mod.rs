@@ -45,6 +45,13 @@ pub mod constants {
     pub const AO_STRENGTH: f32 = 3.0;
     /// The basic shading's grey: `1 - BASIC_FADE t`.
     pub const BASIC_FADE: f32 = 0.1;
+    /// The over-relaxation factor of the `relaxed` method (Keinert et al. 2014 use 1.2 to 1.6).
+    pub const OMEGA: f32 = 1.6;
+    /// Steps towards d = 0 after a hit, for the methods that refine.
+    pub const REFINE_STEPS: u32 = 2;
+    /// The pixel-footprint termination stops at `d < max(ε, CONE · θ · t)`, θ the angle one
+    /// pixel spans: half a pixel.
+    pub const CONE: f32 = 0.5;
 }
 
 /// The largest image side: past it an image is bad input, not an allocation attempt.
@@ -52,12 +59,40 @@ pub const MAX_SIDE: u32 = 16384;
 /// The largest step budget: a GPU loop much longer would trip drivers' watchdogs.
 pub const MAX_STEPS: u32 = 1_000_000;
 
+/// How rays are marched.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// The chapter's loop, unchanged: step d, hit when d < ε.
+    #[default]
+    Sphere,
+    /// Over-relaxed sphere tracing (Keinert et al. 2014, "Enhanced Sphere Tracing"): step
+    /// ω d, and where the safe spheres of consecutive samples stop overlapping, step back and
+    /// go on with ω = 1; steps divided by the scene's Lipschitz bound where it has operations
+    /// that are not distance bounds; hit when d falls below half a pixel's footprint (or ε);
+    /// then [`constants::REFINE_STEPS`] steps towards d = 0 for an accurate depth.
+    Relaxed,
+}
+
+impl Method {
+    pub const ALL: [Method; 2] = [Method::Sphere, Method::Relaxed];
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Sphere => "sphere",
+            Method::Relaxed => "relaxed",
+        }
+    }
+    pub fn from_name(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
 /// The marching loop's knobs; the defaults are the chapter's.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MarchSettings {
     pub max_steps: u32,
     pub epsilon: f32,
     pub max_dist: f32,
+    pub method: Method,
 }
 
 impl Default for MarchSettings {
@@ -66,7 +101,59 @@ impl Default for MarchSettings {
             max_steps: 100,
             epsilon: 0.001,
             max_dist: 100.0,
+            method: Method::Sphere,
         }
+    }
+}
+
+/// The settings with what the method derives from the scene and the view, computed once so
+/// that the CPU and the kernel (which receives the same numbers in its `Frame`) agree.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Marching {
+    pub settings: MarchSettings,
+    /// What distances are multiplied by before stepping: 1 / L for a scene whose field is not
+    /// a distance bound (L its static Lipschitz bound), else 1.
+    pub step_scale: f32,
+    /// The termination threshold's growth with t (`CONE · θ`), 0 for a fixed ε.
+    pub threshold_slope: f32,
+}
+
+impl Marching {
+    /// The chapter's loop exactly as `settings` say, whatever the scene.
+    pub fn plain(settings: MarchSettings) -> Marching {
+        Marching {
+            settings,
+            step_scale: 1.0,
+            threshold_slope: 0.0,
+        }
+    }
+
+    pub fn new(program: &crate::Program, view: &View) -> Marching {
+        let s = view.settings;
+        if s.method == Method::Sphere {
+            return Marching::plain(s);
+        }
+        let info = program.info();
+        let scale = match info.exactness {
+            crate::program::Exactness::NotBound
+                if info.lipschitz.is_finite() && info.lipschitz > 1.0 =>
+            {
+                (1.0 / info.lipschitz) as f32
+            }
+            _ => 1.0,
+        };
+        // One pixel spans 1 / height in uv, and uv / zoom in angle near the centre.
+        let theta = 1.0 / (view.height as f32 * view.camera.zoom);
+        Marching {
+            settings: s,
+            step_scale: scale,
+            threshold_slope: constants::CONE * theta,
+        }
+    }
+
+    /// The hit threshold at t.
+    pub fn threshold<F: Float>(&self, t: F) -> F {
+        F::of(self.settings.epsilon).max(F::of(self.threshold_slope) * t)
     }
 }
 
@@ -277,8 +364,87 @@ pub fn ray_dir<F: Float>(uv: [F; 2], camera: &Camera) -> F::V3 {
     F::normalize(right * uv[0] + up * uv[1] + forward * F::of(camera.zoom))
 }
 
-/// Marches one ray, calling `visit` with every sample.
+/// Marches one ray, calling `visit` with every sample (refinement steps included).
 pub fn march<F: Float>(
+    mut sdf: impl FnMut(F::V3) -> F,
+    ro: F::V3,
+    rd: F::V3,
+    m: &Marching,
+    mut visit: impl FnMut(Sample<F>),
+) -> Ray<F> {
+    match m.settings.method {
+        Method::Sphere => sphere(sdf, ro, rd, &m.settings, visit),
+        Method::Relaxed => {
+            let ray = relaxed(&mut sdf, ro, rd, m, &mut visit);
+            if ray.outcome != Outcome::Hit {
+                return ray;
+            }
+            // Steps towards d = 0 from either side, for an accurate depth.
+            let scale = F::of(m.step_scale);
+            let mut t = ray.t;
+            for _ in 0..constants::REFINE_STEPS {
+                let d = sdf(ro + rd * t);
+                visit(Sample { t, d });
+                t = t + d * scale;
+            }
+            Ray {
+                outcome: Outcome::Hit,
+                t,
+                steps: ray.steps + constants::REFINE_STEPS,
+            }
+        }
+    }
+}
+
+/// The relaxed loop, before refinement (the kernel's `march` for `relaxed`).
+fn relaxed<F: Float>(
+    sdf: &mut impl FnMut(F::V3) -> F,
+    ro: F::V3,
+    rd: F::V3,
+    m: &Marching,
+    visit: &mut impl FnMut(Sample<F>),
+) -> Ray<F> {
+    let s = &m.settings;
+    let (max_dist, scale) = (F::of(s.max_dist), F::of(m.step_scale));
+    let mut omega = F::of(constants::OMEGA);
+    let (mut t, mut previous, mut step) = (F::ZERO, F::ZERO, F::ZERO);
+    for i in 0..s.max_steps {
+        let d = sdf(ro + rd * t);
+        visit(Sample { t, d });
+        let radius = d.abs() * scale;
+        if omega > F::ONE && radius + previous < step {
+            // The safe spheres stopped overlapping: the last step may have passed a surface.
+            step = step - omega * step;
+            omega = F::ONE;
+        } else {
+            if d < m.threshold(t) {
+                return Ray {
+                    outcome: Outcome::Hit,
+                    t,
+                    steps: i + 1,
+                };
+            }
+            if t > max_dist {
+                return Ray {
+                    outcome: Outcome::Miss,
+                    t,
+                    steps: i + 1,
+                };
+            }
+            step = d * scale * omega;
+        }
+        previous = radius;
+        t = t + step;
+    }
+    Ray {
+        outcome: Outcome::Limit,
+        t,
+        steps: s.max_steps,
+    }
+}
+
+/// The chapter's loop.
+fn sphere<F: Float>(
     mut sdf: impl FnMut(F::V3) -> F,
     ro: F::V3,
     rd: F::V3,

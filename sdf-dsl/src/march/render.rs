@@ -3,7 +3,9 @@
 use rayon::prelude::*;
 
 use super::shade::shade;
-use super::{Float, Pixel, Render, Sample, Trace, View, ViewError, march, pixel_uv, ray_dir};
+use super::{
+    Float, Marching, Pixel, Render, Sample, Trace, View, ViewError, march, pixel_uv, ray_dir,
+};
 use crate::eval::{Dual, Evaluator, Tape, Wanted};
 use crate::program::Program;
 
@@ -76,12 +78,15 @@ pub fn render_with_progress<F: Float>(
 ) -> Result<Render<F>, ViewError> {
     view.validate()?;
     let tapes = Tapes::new(program);
+    let marching = Marching::new(program, view);
     let (w, h) = (view.width, view.height);
     let pixels = (0..h)
         .into_par_iter()
         .flat_map_iter(|y| {
             let mut field = tapes.field::<F>(&view.params);
-            let row: Vec<_> = (0..w).map(|x| pixel(&mut field, view, x, y)).collect();
+            let row: Vec<_> = (0..w)
+                .map(|x| pixel(&mut field, view, &marching, x, y))
+                .collect();
             row_done();
             row
         })
@@ -94,11 +99,17 @@ pub fn render_with_progress<F: Float>(
 }
 
 /// One pixel, as the kernel computes it.
-pub fn pixel<F: Float>(field: &mut Field<F>, view: &View, x: u32, y: u32) -> Pixel<F> {
+pub fn pixel<F: Float>(
+    field: &mut Field<F>,
+    view: &View,
+    marching: &Marching,
+    x: u32,
+    y: u32,
+) -> Pixel<F> {
     field.evaluations = 0;
     let ro = F::from_vec3(view.camera.position);
     let rd = ray_dir(pixel_uv::<F>(x, y, view.width, view.height), &view.camera);
-    let ray = march(|p| field.distance(p), ro, rd, &view.settings, |_| {});
+    let ray = march(|p| field.distance(p), ro, rd, marching, |_| {});
     let steps = field.evaluations;
     debug_assert_eq!(steps, ray.steps);
     let light = F::from_vec3(view.light_dir());
@@ -139,7 +150,7 @@ pub fn trace<F: Float>(program: &Program, origin: F::V3, dir: F::V3, view: &View
         |p| field.distance(p),
         origin,
         dir,
-        &view.settings,
+        &Marching::new(program, view),
         |s: Sample<F>| samples.push(s),
     );
     Trace {

@@ -5,9 +5,9 @@
 //!
 //! - **Outcome** (hit, miss, limit) must be the same, unless the reference explains why two
 //!   nearly equal rays may end differently: the ray *grazes* a surface (the smallest distance
-//!   it read before ending, its clearance, lies within [ε/2, 2ε], so a rounding can decide
-//!   between stopping and passing), or it runs out of steps (the reference's step count is
-//!   within 2 of the budget).
+//!   it read before ending, its clearance, lies within [ε/2, 2ε], ε the method's hit
+//!   threshold where it read it, so a rounding can decide between stopping and passing), or
+//!   it runs out of steps (the reference's step count is within 2 of the budget).
 //! - **Depth** of a hit must be within the pixel's bound, never explained away. Both marches
 //!   stop where the field reads below ε, after reading at least ε one step before; along the
 //!   ray the field falls at the slope `s = |∇f · rd|`, so the two stopping points are at most
@@ -39,7 +39,7 @@ use rayon::prelude::*;
 use sdf_dsl::eval::{Bounded, Tape, WgslF32};
 use sdf_dsl::march::shade::{self, gradient_estimate};
 use sdf_dsl::march::{
-    NormalMethod, Outcome, Pixel, Render, Shading, Shadows, Tapes, View, ViewError,
+    Marching, NormalMethod, Outcome, Pixel, Render, Shading, Shadows, Tapes, View, ViewError,
     constants::NORMAL_STEP, march, pixel_uv, ray_dir,
 };
 use sdf_dsl::program::Program;
@@ -56,7 +56,8 @@ struct Reference {
     outcome: Outcome,
     t: f64,
     steps: u32,
-    /// The smallest distance read before the march ended (infinite when it ended at once).
+    /// The smallest distance read before the march ended, over the hit threshold where it was
+    /// read (infinite when it ended at once).
     clearance: f64,
     /// Evaluations after marching (normals, colour, shadows, occlusion).
     shading_cost: u32,
@@ -79,6 +80,7 @@ pub fn cross_check(
     }
     let tapes = Tapes::new(program);
     let bounded = Tape::distance(program);
+    let marching = Marching::new(program, view);
     let (w, h) = (view.width, view.height);
     let verdicts: Vec<(Category, Option<Mismatch>, f64)> = (0..h)
         .into_par_iter()
@@ -92,6 +94,7 @@ pub fn cross_check(
                         field: &mut field,
                         error: &mut error,
                         view,
+                        marching,
                     };
                     check.run(x, y, got)
                 })
@@ -105,6 +108,7 @@ struct PixelCheck<'a, 't> {
     field: &'a mut sdf_dsl::march::Field<'t, f64>,
     error: &'a mut sdf_dsl::eval::Evaluator<'t, Bounded<WgslF32>>,
     view: &'a View,
+    marching: Marching,
 }
 
 impl PixelCheck<'_, '_> {
@@ -136,7 +140,7 @@ impl PixelCheck<'_, '_> {
         let ro = view.camera.position.as_dvec3();
         let rd = ray_dir(pixel_uv::<f64>(x, y, view.width, view.height), &view.camera);
         let reference = self.reference(ro, rd);
-        let grazing = reference.clearance >= eps / 2.0 && reference.clearance <= 2.0 * eps;
+        let grazing = reference.clearance >= 0.5 && reference.clearance <= 2.0;
         let budget = reference.steps + 2 >= s.max_steps;
         let explained = if grazing {
             Some(Category::Grazing)
@@ -147,7 +151,7 @@ impl PixelCheck<'_, '_> {
         };
         if got.ray.outcome != reference.outcome {
             let what = format!(
-                "outcome {} where the reference has {} (t {:.6} vs {:.6}, clearance {:.3e})",
+                "outcome {} where the reference has {} (t {:.6} vs {:.6}, clearance {:.3} thresholds)",
                 got.ray.outcome.name(),
                 reference.outcome.name(),
                 got.ray.t,
@@ -199,7 +203,7 @@ impl PixelCheck<'_, '_> {
 
     fn reference(&mut self, ro: DVec3, rd: DVec3) -> Reference {
         let view = self.view;
-        let eps = view.settings.epsilon as f64;
+        let marching = self.marching;
         let mut clearance = f64::INFINITY;
         self.field.evaluations = 0;
         let field = &mut *self.field;
@@ -207,10 +211,11 @@ impl PixelCheck<'_, '_> {
             |p| field.distance(p),
             ro,
             rd,
-            &view.settings,
+            &marching,
             |sample| {
-                if sample.d >= eps {
-                    clearance = clearance.min(sample.d);
+                let threshold = marching.threshold(sample.t);
+                if sample.d >= threshold {
+                    clearance = clearance.min(sample.d / threshold);
                 }
             },
         );
@@ -242,7 +247,7 @@ impl PixelCheck<'_, '_> {
     }
 
     fn depth_bound(&mut self, ro: DVec3, rd: DVec3, r: &Reference) -> (f64, f64) {
-        let eps = self.view.settings.epsilon as f64;
+        let threshold = self.marching.threshold(r.t);
         let p = ro + rd * r.t;
         let g = self.field.gradient(p);
         let slope = g.dot(rd).abs();
@@ -251,7 +256,10 @@ impl PixelCheck<'_, '_> {
         // direction carries its own error, which moves the point by t times it.
         let delta = self.reading_error(p, grad, 2.0) + grad * RAY_DIR_ERROR * r.t;
         let accumulation = r.steps as f64 * ULP * r.t.abs();
-        ((eps + 2.0 * delta) / slope.max(1e-9) + accumulation, slope)
+        (
+            (threshold + 2.0 * delta) / slope.max(1e-9) + accumulation,
+            slope,
+        )
     }
 
     fn normal_mismatch(&mut self, ro: DVec3, rd: DVec3, got: &Pixel<f32>) -> Option<String> {

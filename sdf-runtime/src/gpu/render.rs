@@ -13,7 +13,8 @@ use sdf_codegen::kernel::{
     self, FRAME_SIZE, KernelOptions, PIXEL_SIZE, TRACE_HEADER_SIZE, Tile, TraceRay, WORKGROUP,
 };
 use sdf_dsl::Program;
-use sdf_dsl::march::{Lighting, Pixel, Render, Trace, View};
+use sdf_dsl::march::constants::REFINE_STEPS;
+use sdf_dsl::march::{Lighting, Marching, Method, Pixel, Render, Trace, View, ViewError};
 use wgpu::util::DeviceExt;
 
 use super::{Gpu, GpuError};
@@ -57,34 +58,42 @@ pub struct GpuRender {
     pub timing: Timing,
 }
 
-/// A compiled raymarch kernel, ready to render any view with its lighting.
+/// A compiled raymarch kernel, ready to render any view with its lighting and method.
 pub struct Renderer<'g> {
     gpu: &'g Gpu,
     pipeline: wgpu::ComputePipeline,
     uniforms: Option<UniformLayout>,
+    /// What the kernel was compiled for, and the scene (for the method's step scale); none
+    /// for WGSL from elsewhere, which gets the chapter's plain settings.
+    compiled: Option<(Lighting, Method, Program)>,
 }
 
 impl Gpu {
     /// Renders `view` of `program` on this GPU.
     pub fn render(&self, program: &Program, view: &View) -> Result<GpuRender, GpuError> {
         view.validate()?;
-        self.renderer(program, &view.lighting)?.render(view)
+        self.renderer(program, &view.lighting, view.settings.method)?
+            .render(view)
     }
 
-    /// Compiles the kernel of `program` with `lighting`, to render many views.
+    /// Compiles the kernel of `program` with `lighting` and `method`, to render many views.
     pub fn renderer(
         &self,
         program: &Program,
         lighting: &Lighting,
+        method: Method,
     ) -> Result<Renderer<'_>, GpuError> {
         let kernel = kernel::emit_kernel(
             program,
             &KernelOptions {
                 lighting: *lighting,
+                method,
                 stage: kernel::Stage::Compute,
             },
         )?;
-        self.renderer_from_wgsl(&kernel.source, kernel.scene.uniforms)
+        let mut renderer = self.renderer_from_wgsl(&kernel.source, kernel.scene.uniforms)?;
+        renderer.compiled = Some((*lighting, method, program.clone()));
+        Ok(renderer)
     }
 
     /// A renderer from any WGSL with the generated kernel's interface (entry point `main`,
@@ -99,6 +108,7 @@ impl Gpu {
             gpu: self,
             pipeline: self.pipeline("raymarch", source)?,
             uniforms,
+            compiled: None,
         })
     }
 
@@ -127,11 +137,13 @@ impl Gpu {
             program,
             &KernelOptions {
                 lighting: view.lighting,
+                method: view.settings.method,
                 stage: kernel::Stage::Trace,
             },
         )?;
         let pipeline = self.pipeline("trace", &kernel.source)?;
-        let size = (TRACE_HEADER_SIZE + 8 * view.settings.max_steps as usize) as u64;
+        let samples = view.settings.max_steps + REFINE_STEPS;
+        let size = (TRACE_HEADER_SIZE + 8 * samples as usize) as u64;
         let tile = Tile {
             origin,
             size: [1, 1],
@@ -144,7 +156,8 @@ impl Gpu {
                 mapped_at_creation: false,
             })
         })?;
-        let frame = self.uniform("frame", &kernel::frame_bytes(view, tile))?;
+        let marching = Marching::new(program, view);
+        let frame = self.uniform("frame", &kernel::frame_bytes(view, &marching, tile))?;
         let ray_buffer = self.uniform("ray", &kernel::trace_ray_bytes(ray))?;
         let groups = self.bind_groups(
             &pipeline,
@@ -295,9 +308,24 @@ fn offsets(batch: &[Tile]) -> (Vec<u64>, u64) {
 }
 
 impl Renderer<'_> {
-    /// Renders `view` (its lighting must be the one this kernel was compiled with).
+    /// Renders `view` (its lighting and method must be the ones this kernel was compiled
+    /// with).
     pub fn render(&self, view: &View) -> Result<GpuRender, GpuError> {
         view.validate()?;
+        let marching = match &self.compiled {
+            Some((lighting, method, program)) => {
+                if *lighting != view.lighting || *method != view.settings.method {
+                    return Err(GpuError::View(ViewError::Settings(format!(
+                        "this renderer was compiled for {lighting:?} and the {} method, the view asks for {:?} and {}",
+                        method.name(),
+                        view.lighting,
+                        view.settings.method.name()
+                    ))));
+                }
+                Marching::new(program, view)
+            }
+            None => Marching::plain(view.settings),
+        };
         let gpu = self.gpu;
         let params = gpu.params(self.uniforms.as_ref(), &view.params)?;
         let (w, h) = (view.width, view.height);
@@ -316,7 +344,8 @@ impl Renderer<'_> {
         let per_batch = (BATCH_BYTES / (TILE as u64 * TILE as u64 * PIXEL_SIZE as u64)) as usize;
         let mut ms = 0.0;
         for batch in all.chunks(per_batch.max(1)) {
-            let (bytes, offsets, batch_ms) = self.run_batch(batch, view, params.as_ref())?;
+            let (bytes, offsets, batch_ms) =
+                self.run_batch(batch, view, &marching, params.as_ref())?;
             ms += batch_ms;
             for (tile, offset) in batch.iter().zip(offsets) {
                 let n = (tile.size[0] * tile.size[1]) as usize;
@@ -353,6 +382,7 @@ impl Renderer<'_> {
         &self,
         batch: &[Tile],
         view: &View,
+        marching: &Marching,
         params: Option<&(u32, wgpu::Buffer)>,
     ) -> Result<(Vec<u8>, Vec<u64>, f64), GpuError> {
         let gpu = self.gpu;
@@ -367,7 +397,7 @@ impl Renderer<'_> {
         })?;
         let mut groups = Vec::with_capacity(batch.len());
         for (tile, &offset) in batch.iter().zip(&offsets) {
-            let frame = gpu.uniform("frame", &kernel::frame_bytes(view, *tile))?;
+            let frame = gpu.uniform("frame", &kernel::frame_bytes(view, marching, *tile))?;
             debug_assert_eq!(frame.size() as usize, FRAME_SIZE);
             let size = tile.size[0] as u64 * tile.size[1] as u64 * PIXEL_SIZE as u64;
             let pixels = wgpu::BindingResource::Buffer(wgpu::BufferBinding {

@@ -75,6 +75,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
             &program,
             &KernelOptions {
                 lighting: view.lighting,
+                method: view.settings.method,
                 stage,
             },
         )
@@ -118,11 +119,16 @@ pub fn run(args: Args) -> Result<(), Failure> {
             &program,
             &KernelOptions {
                 lighting: view.lighting,
+                method: view.settings.method,
                 stage: Stage::Fragment,
             },
         )
         .map_err(codegen_failure)?;
-        write_atomically(page, html::page(&name, &fragment, &view).as_bytes())?;
+        let marching = sdf_runtime::dsl::march::Marching::new(&program, &view);
+        write_atomically(
+            page,
+            html::page(&name, &fragment, &view, &marching).as_bytes(),
+        )?;
     }
     match &args.output {
         Some(path) => write_atomically(path, &bytes),

@@ -7,10 +7,10 @@
 //! wheel moves it nearer or farther.
 
 use sdf_runtime::codegen::kernel::{Kernel, Tile, frame_bytes};
-use sdf_runtime::dsl::march::View;
+use sdf_runtime::dsl::march::{Marching, View};
 
 /// The page for `fragment` (the fragment stage of the scene) showing `view`.
-pub fn page(name: &str, fragment: &Kernel, view: &View) -> String {
+pub fn page(name: &str, fragment: &Kernel, view: &View, marching: &Marching) -> String {
     let bytes = |b: &[u8]| {
         b.iter()
             .map(|b| b.to_string())
@@ -21,7 +21,7 @@ pub fn page(name: &str, fragment: &Kernel, view: &View) -> String {
         origin: [0, 0],
         size: [view.width, view.height],
     };
-    let frame = bytes(&frame_bytes(view, whole));
+    let frame = bytes(&frame_bytes(view, marching, whole));
     let params = match &fragment.scene.uniforms {
         Some(u) => {
             let mut values = vec![0u8; u.size as usize];

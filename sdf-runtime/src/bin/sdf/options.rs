@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
 use glam::Vec3;
-use sdf_runtime::dsl::march::{self, Lighting, MarchSettings, NormalMethod, Shadows, View};
+use sdf_runtime::dsl::march::{self, Lighting, MarchSettings, Method, NormalMethod, Shadows, View};
 use sdf_runtime::dsl::syntax::render_error;
 use sdf_runtime::dsl::{Camera, Program, Scene};
 use sdf_runtime::gpu::{Gpu, GpuError};
@@ -56,7 +56,8 @@ pub struct Common {
     /// Direction towards the light X,Y,Z (default: the scene's, else 1,1,-1).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub light: Option<Vec3>,
-    /// The marching method (`sphere`: the chapter's loop).
+    /// The marching method: `sphere` (the chapter's loop) or `relaxed` (over-relaxed, with
+    /// Lipschitz-scaled steps, pixel-footprint termination and refinement).
     #[arg(long, default_value = "sphere")]
     pub method: String,
     #[arg(long, default_value_t = 100)]
@@ -122,12 +123,14 @@ pub fn scene_name(path: Option<&PathBuf>) -> String {
 impl Common {
     /// The View these options describe for `scene`, checked.
     pub fn view(&self, scene: &Scene, program: &Program) -> Result<View, Failure> {
-        if self.method != "sphere" {
-            return Err(Failure::bad_input(format!(
-                "unknown --method `{}`; the methods are: sphere",
-                self.method
-            )));
-        }
+        let method = Method::from_name(&self.method).ok_or_else(|| {
+            let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+            Failure::bad_input(format!(
+                "unknown --method `{}`; the methods are: {}",
+                self.method,
+                names.join(", ")
+            ))
+        })?;
         let base = scene.camera.unwrap_or_default();
         let camera = Camera {
             position: self.camera.unwrap_or(base.position),
@@ -144,6 +147,7 @@ impl Common {
                 max_steps: self.max_steps,
                 epsilon: self.eps,
                 max_dist: self.max_dist,
+                method,
             },
             lighting: Lighting {
                 normals: match self.normals {
