@@ -39,6 +39,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod accuracy;
 pub mod check;
 pub mod gpu;
 
@@ -53,6 +54,20 @@ pub mod prelude {
 /// The scene `sdf` renders when given none: the chapter's live raymarcher, a unit sphere at
 /// the origin seen from (0, 0, -3).
 pub const DEFAULT_SCENE: &str = include_str!("default.sdf");
+
+/// The scenes `sdf bench` sweeps by default (from `examples/`, built in): the chapter's
+/// sphere, constructive solid geometry, smooth blends, many primitives, and distortions that
+/// are not distance bounds.
+pub const STANDARD_SET: [(&str, &str); 5] = [
+    (
+        "chapter-live",
+        include_str!("../../examples/chapter-live.sdf"),
+    ),
+    ("csg", include_str!("../../examples/csg.sdf")),
+    ("blobs", include_str!("../../examples/blobs.sdf")),
+    ("primitives", include_str!("../../examples/primitives.sdf")),
+    ("twisted", include_str!("../../examples/twisted.sdf")),
+];
 
 /// The README's Rust examples, compiled and run as doctests so that they stay true.
 #[doc = include_str!("../../README.md")]

@@ -110,7 +110,7 @@ struct Frame {{
     max_steps: u32,
     // Distances are multiplied by this before stepping (1 / Lipschitz bound, or 1).
     step_scale: f32,
-    // The hit threshold is max(epsilon, threshold_slope * t).
+    // The hit threshold is max(epsilon, min(threshold_slope * t, 100 epsilon)).
     threshold_slope: f32,
 }}
 
@@ -197,6 +197,10 @@ fn march(ro: vec3<f32>, rd: vec3<f32>) -> Marched {{
     var t = 0.0;
     var previous = 0.0;
     var step = 0.0;
+    // The last sample the loop went on from (not one it stepped back from).
+    var accepted = false;
+    var t_a = 0.0;
+    var d_a = 0.0;
     for (var i = 0u; i < frame.max_steps; i++) {{
         let d = field(ro + rd * t);{record}
         let radius = abs(d) * frame.step_scale;
@@ -204,13 +208,20 @@ fn march(ro: vec3<f32>, rd: vec3<f32>) -> Marched {{
             step = step - omega * step;
             omega = 1.0;
         }} else {{
-            if d < max(frame.epsilon, frame.threshold_slope * t) {{
-                return refine(ro, rd, t, i + 1u);
+            if d < max(frame.epsilon, min(frame.threshold_slope * t, {cap} * frame.epsilon)) {{
+                // A ray that starts inside a solid hits at t = 0, unrefined.
+                if !accepted {{
+                    return Marched(t, HIT, i + 1u);
+                }}
+                return refine(ro, rd, t_a, d_a, t, d, i + 1u);
             }}
             if t > frame.max_dist {{
                 return Marched(t, MISS, i + 1u);
             }}
             step = d * frame.step_scale * omega;
+            accepted = true;
+            t_a = t;
+            d_a = d;
         }}
         previous = radius;
         t = t + step;
@@ -218,18 +229,35 @@ fn march(ro: vec3<f32>, rd: vec3<f32>) -> Marched {{
     return Marched(t, LIMIT, frame.max_steps);
 }}
 
-// Steps towards d = 0 from either side of the surface, for an accurate depth.
-fn refine(ro: vec3<f32>, rd: vec3<f32>, hit: f32, steps: u32) -> Marched {{
-    var t = hit;
+// Secant steps on the last two samples, for an accurate depth: the secant's root where the
+// field falls between them, else a plain step; never more than {reach} times the distance.
+fn refine(ro: vec3<f32>, rd: vec3<f32>, t0: f32, d0: f32, t1: f32, d1: f32, steps: u32) -> Marched {{
+    var t_a = t0;
+    var d_a = d0;
+    var t_b = t1;
+    var d_b = d1;
     for (var k = 0u; k < {refine}u; k++) {{
+        let dt = t_b - t_a;
+        let dd = d_b - d_a;
+        var step = d_b * frame.step_scale;
+        if dt > TINY && dd < -TINY {{
+            step = -d_b * dt / dd;
+        }}
+        let reach = abs(d_b) * {reach};
+        let t = t_b + min(max(step, -reach), reach);
         let d = field(ro + rd * t);{refine_record}
-        t = t + d * frame.step_scale;
+        t_a = t_b;
+        d_a = d_b;
+        t_b = t;
+        d_b = d;
     }}
-    return Marched(t, HIT, steps + {refine}u);
+    return Marched(t_b, HIT, steps + {refine}u);
 }}
 ",
             omega = literal(OMEGA),
             refine = REFINE_STEPS,
+            reach = literal(REFINE_REACH),
+            cap = literal(CONE_CAP),
             record = record_at("i"),
             refine_record = record_at("steps + k"),
         ),

@@ -47,11 +47,15 @@ pub mod constants {
     pub const BASIC_FADE: f32 = 0.1;
     /// The over-relaxation factor of the `relaxed` method (Keinert et al. 2014 use 1.2 to 1.6).
     pub const OMEGA: f32 = 1.6;
-    /// Steps towards d = 0 after a hit, for the methods that refine.
-    pub const REFINE_STEPS: u32 = 2;
-    /// The pixel-footprint termination stops at `d < max(ε, CONE · θ · t)`, θ the angle one
-    /// pixel spans: half a pixel.
+    /// Secant steps after a hit, for the methods that refine.
+    pub const REFINE_STEPS: u32 = 3;
+    /// A refinement step moves at most this many times the distance read.
+    pub const REFINE_REACH: f32 = 8.0;
+    /// The pixel-footprint termination stops at `d < max(ε, min(CONE · θ · t, CONE_CAP ε))`,
+    /// θ the angle one pixel spans: half a pixel, but never more than 100 ε, so that far
+    /// surfaces are still refined from near them.
     pub const CONE: f32 = 0.5;
+    pub const CONE_CAP: f32 = 100.0;
 }
 
 /// The largest image side: past it an image is bad input, not an allocation attempt.
@@ -69,7 +73,8 @@ pub enum Method {
     /// ω d, and where the safe spheres of consecutive samples stop overlapping, step back and
     /// go on with ω = 1; steps divided by the scene's Lipschitz bound where it has operations
     /// that are not distance bounds; hit when d falls below half a pixel's footprint (or ε);
-    /// then [`constants::REFINE_STEPS`] steps towards d = 0 for an accurate depth.
+    /// then [`constants::REFINE_STEPS`] secant steps on the last two samples, for an accurate
+    /// depth.
     Relaxed,
 }
 
@@ -153,7 +158,9 @@ impl Marching {
 
     /// The hit threshold at t.
     pub fn threshold<F: Float>(&self, t: F) -> F {
-        F::of(self.settings.epsilon).max(F::of(self.threshold_slope) * t)
+        let eps = F::of(self.settings.epsilon);
+        let cap = F::of(constants::CONE_CAP) * eps;
+        eps.max((F::of(self.threshold_slope) * t).min(cap))
     }
 }
 
@@ -374,26 +381,37 @@ pub fn march<F: Float>(
 ) -> Ray<F> {
     match m.settings.method {
         Method::Sphere => sphere(sdf, ro, rd, &m.settings, visit),
-        Method::Relaxed => {
-            let ray = relaxed(&mut sdf, ro, rd, m, &mut visit);
-            if ray.outcome != Outcome::Hit {
-                return ray;
-            }
-            // Steps towards d = 0 from either side, for an accurate depth.
-            let scale = F::of(m.step_scale);
-            let mut t = ray.t;
-            for _ in 0..constants::REFINE_STEPS {
-                let d = sdf(ro + rd * t);
-                visit(Sample { t, d });
-                t = t + d * scale;
-            }
-            Ray {
-                outcome: Outcome::Hit,
-                t,
-                steps: ray.steps + constants::REFINE_STEPS,
-            }
-        }
+        Method::Relaxed => relaxed(&mut sdf, ro, rd, m, &mut visit),
     }
+}
+
+/// Secant steps on the last two samples `a` and `b` (the hit), for an accurate depth: the
+/// secant's root where the field falls from `a` to `b`, else a plain step; never more than
+/// `REFINE_REACH |d|`. Returns the last point evaluated. The kernel's `refine`.
+fn refine<F: Float>(
+    sdf: &mut impl FnMut(F::V3) -> F,
+    ro: F::V3,
+    rd: F::V3,
+    m: &Marching,
+    mut a: Sample<F>,
+    mut b: Sample<F>,
+    visit: &mut impl FnMut(Sample<F>),
+) -> F {
+    let (scale, tiny) = (F::of(m.step_scale), F::of(TINY));
+    for _ in 0..constants::REFINE_STEPS {
+        let (dt, dd) = (b.t - a.t, b.d - a.d);
+        let step = if dt > tiny && dd < -tiny {
+            -b.d * dt / dd
+        } else {
+            b.d * scale
+        };
+        let reach = b.d.abs() * F::of(constants::REFINE_REACH);
+        let t = b.t + step.max(-reach).min(reach);
+        let d = sdf(ro + rd * t);
+        visit(Sample { t, d });
+        (a, b) = (b, Sample { t, d });
+    }
+    b.t
 }
 
 /// The relaxed loop, before refinement (the kernel's `march` for `relaxed`).
@@ -408,6 +426,8 @@ fn relaxed<F: Float>(
     let (max_dist, scale) = (F::of(s.max_dist), F::of(m.step_scale));
     let mut omega = F::of(constants::OMEGA);
     let (mut t, mut previous, mut step) = (F::ZERO, F::ZERO, F::ZERO);
+    // The last sample the loop went on from (not one it stepped back from).
+    let mut accepted: Option<Sample<F>> = None;
     for i in 0..s.max_steps {
         let d = sdf(ro + rd * t);
         visit(Sample { t, d });
@@ -418,10 +438,18 @@ fn relaxed<F: Float>(
             omega = F::ONE;
         } else {
             if d < m.threshold(t) {
-                return Ray {
-                    outcome: Outcome::Hit,
-                    t,
-                    steps: i + 1,
+                // A ray that starts inside a solid hits at t = 0, unrefined, as the chapter's.
+                return match accepted {
+                    None => Ray {
+                        outcome: Outcome::Hit,
+                        t,
+                        steps: i + 1,
+                    },
+                    Some(a) => Ray {
+                        outcome: Outcome::Hit,
+                        t: refine(sdf, ro, rd, m, a, Sample { t, d }, visit),
+                        steps: i + 1 + constants::REFINE_STEPS,
+                    },
                 };
             }
             if t > max_dist {
@@ -432,6 +460,7 @@ fn relaxed<F: Float>(
                 };
             }
             step = d * scale * omega;
+            accepted = Some(Sample { t, d });
         }
         previous = radius;
         t = t + step;

@@ -3,12 +3,14 @@
 //! Exit codes: 0 success, 1 a failed check, 2 bad input (scene errors, bad options, a
 //! degenerate camera), 3 a GPU or runtime failure; each failure prints a one-line cause.
 
+mod bench;
 mod check;
 mod emit;
 mod files;
 mod html;
 mod options;
 mod render;
+mod stress;
 mod svg;
 mod trace;
 
@@ -38,6 +40,10 @@ enum Command {
     Trace(trace::Args),
     /// Render on the GPU and on the CPU and compare them pixel by pixel.
     Check(check::Args),
+    /// Sweep every marching method over epsilon and step budget: error against cost.
+    Bench(bench::Args),
+    /// Run the hard cases with each method against ground truth.
+    Stress(stress::Args),
 }
 
 /// A failure with its exit code.
@@ -83,6 +89,8 @@ fn main() -> ExitCode {
         Command::Emit(args) => emit::run(args),
         Command::Trace(args) => trace::run(args),
         Command::Check(args) => check::run(args),
+        Command::Bench(args) => bench::run(args),
+        Command::Stress(args) => stress::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -121,6 +121,19 @@ pub fn scene_name(path: Option<&PathBuf>) -> String {
 }
 
 impl Common {
+    /// The defaults, with only a backend choice (for commands without the other options).
+    pub fn backend_only(backend: Option<BackendKind>) -> Common {
+        use clap::Parser;
+        #[derive(Parser)]
+        struct Defaults {
+            #[command(flatten)]
+            common: Common,
+        }
+        let mut common = Defaults::parse_from(["sdf"]).common;
+        common.backend = backend;
+        common
+    }
+
     /// The View these options describe for `scene`, checked.
     pub fn view(&self, scene: &Scene, program: &Program) -> Result<View, Failure> {
         let method = Method::from_name(&self.method).ok_or_else(|| {

@@ -1,0 +1,73 @@
+//! The speed-against-accuracy chart: error against cost, one series per method, its Pareto
+//! front drawn as a line.
+
+use plotters::prelude::*;
+
+use super::{BenchPoint, chart_error};
+
+/// The chart as SVG text.
+pub fn svg(points: &[BenchPoint], title: &str) -> Result<String, String> {
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (900, 560)).into_drawing_area();
+        draw(root, points, title).map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    points: &[BenchPoint],
+    title: &str,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let x_max = points
+        .iter()
+        .map(|p| p.evaluations_mean)
+        .fold(1.0, f64::max)
+        * 1.1;
+    let y_min = points.iter().map(chart_error).fold(1.0, f64::min).max(1e-9) / 2.0;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(16)
+        .x_label_area_size(44)
+        .y_label_area_size(64)
+        .build_cartesian_2d(0.0..x_max, (y_min..2.0).log_scale())?;
+    chart
+        .configure_mesh()
+        .x_desc("SDF evaluations per pixel (mean)")
+        .y_desc("depth error p95 (relative; 1 = pixels misclassified)")
+        .draw()?;
+    let colors = [
+        RGBColor(200, 60, 40),
+        RGBColor(40, 110, 200),
+        RGBColor(40, 160, 80),
+    ];
+    let mut methods: Vec<&str> = points.iter().map(|p| p.method).collect();
+    methods.dedup();
+    for (i, method) in methods.iter().enumerate() {
+        let color = colors[i % colors.len()];
+        let mine: Vec<&BenchPoint> = points.iter().filter(|p| p.method == *method).collect();
+        chart
+            .draw_series(
+                mine.iter()
+                    .map(|p| Circle::new((p.evaluations_mean, chart_error(p)), 4, color.filled())),
+            )?
+            .label(*method)
+            .legend(move |(x, y)| Circle::new((x + 8, y), 4, color.filled()));
+        let mut front: Vec<(f64, f64)> = mine
+            .iter()
+            .filter(|p| p.pareto)
+            .map(|p| (p.evaluations_mean, chart_error(p)))
+            .collect();
+        front.sort_by(|a, b| a.0.total_cmp(&b.0));
+        chart.draw_series(LineSeries::new(front, color.stroke_width(2)))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}

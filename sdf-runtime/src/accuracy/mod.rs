@@ -1,0 +1,247 @@
+//! Speed against accuracy: every marching method measured against ground truth that trusts
+//! neither the marcher nor the Lipschitz analysis ([`reference`]), on a standard set of
+//! scenes swept over epsilon and step budget ([`sweep`]) and on the hard cases ([`stress`]).
+
+pub mod chart;
+pub mod metrics;
+pub mod reference;
+pub mod stress;
+
+use sdf_dsl::march::{self, MarchSettings, Method, Render, View};
+use sdf_dsl::program::Exactness;
+use sdf_dsl::{Program, Scene};
+use serde::Serialize;
+
+use crate::gpu::{Gpu, GpuError};
+pub use metrics::{Accuracy, Spread, accuracy, references};
+
+/// One stress case run with one method.
+#[derive(Clone, Debug, Serialize)]
+pub struct StressRow {
+    pub case: String,
+    pub method: &'static str,
+    /// Whether the scene is made only of exact operations (false hits are then faults).
+    pub exact: bool,
+    #[serde(flatten)]
+    pub accuracy: Accuracy,
+    /// No ray ran out of steps.
+    pub terminated: bool,
+    /// Why rays of this case may run out of steps, if they may.
+    pub limit_expected: Option<&'static str>,
+}
+
+fn lower(source: &str) -> Result<(Scene, Program), String> {
+    let scene = sdf_dsl::parse_scene(source).map_err(|e| e.to_string())?;
+    let program = sdf_dsl::lower(&scene.shape).map_err(|e| e.to_string())?;
+    Ok((scene, program))
+}
+
+/// Runs the stress suite with `methods` on the CPU mirror (f32), each case against its
+/// interval reference; `progress` is called after each case.
+pub fn run_stress(methods: &[Method], progress: &dyn Fn(&str)) -> Result<Vec<StressRow>, String> {
+    let mut rows = Vec::new();
+    for case in stress::cases() {
+        let (_, program) = lower(&case.source).map_err(|e| format!("{}: {e}", case.name))?;
+        let mut view = View {
+            camera: case.camera,
+            ..View::sized(case.size.0, case.size.1)
+        };
+        view.settings.max_dist = case.max_dist;
+        let truths = references(&program, &view).map_err(|e| e.to_string())?;
+        for &method in methods {
+            view.settings.method = method;
+            let render = march::render::<f32>(&program, &view).map_err(|e| e.to_string())?;
+            let accuracy = accuracy(&program, &view, &render, &truths);
+            rows.push(StressRow {
+                case: case.name.to_string(),
+                method: method.name(),
+                exact: program.info().exactness == Exactness::Exact,
+                terminated: accuracy.limit_rate == 0.0,
+                accuracy,
+                limit_expected: case.limit_expected,
+            });
+        }
+        progress(case.name);
+    }
+    Ok(rows)
+}
+
+/// Where `default` falls short of the goals on the stress suite: non-finite values, false
+/// hits on exact scenes, unexpected iteration limits, a depth error p95 worse than the
+/// chapter's loop on the same case.
+pub fn stress_goals(rows: &[StressRow], default: Method) -> Vec<String> {
+    let mut faults = Vec::new();
+    for r in rows.iter().filter(|r| r.method == default.name()) {
+        let a = &r.accuracy;
+        if a.non_finite > 0 {
+            faults.push(format!("{}: {} non-finite values", r.case, a.non_finite));
+        }
+        if r.exact && a.false_hits > 0 {
+            faults.push(format!(
+                "{}: {} false hits on an exact scene",
+                r.case, a.false_hits
+            ));
+        }
+        if !r.terminated && r.limit_expected.is_none() {
+            faults.push(format!(
+                "{}: {:.1}% of rays ran out of steps",
+                r.case,
+                100.0 * a.limit_rate
+            ));
+        }
+        if let Some(chapter) = rows
+            .iter()
+            .find(|c| c.case == r.case && c.method == Method::Sphere.name())
+        {
+            let (mine, theirs) = common_depth_p95(a, &chapter.accuracy);
+            if mine > theirs * 1.0001 + 1e-7 {
+                faults.push(format!(
+                    "{}: depth error p95 {mine:.2e} where the chapter's loop has {theirs:.2e}, on the pixels both hit",
+                    r.case
+                ));
+            }
+        }
+    }
+    faults
+}
+
+/// The depth error p95 of two renders of the same view on the pixels both hit (a method
+/// that hits more of the hard pixels is not charged for them).
+pub fn common_depth_p95(a: &Accuracy, b: &Accuracy) -> (f64, f64) {
+    let both: Vec<(f64, f64)> = a
+        .depth_errors
+        .iter()
+        .zip(&b.depth_errors)
+        .filter(|(x, y)| !x.is_nan() && !y.is_nan())
+        .map(|(x, y)| (*x, *y))
+        .collect();
+    (
+        Spread::of(both.iter().map(|p| p.0).collect()).p95,
+        Spread::of(both.iter().map(|p| p.1).collect()).p95,
+    )
+}
+
+/// The epsilons and step budgets the bench sweeps.
+pub const EPSILONS: [f32; 4] = [0.01, 0.003, 0.001, 0.0003];
+pub const BUDGETS: [u32; 3] = [50, 100, 200];
+
+/// One configuration of the sweep, over the whole scene set.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchPoint {
+    pub method: &'static str,
+    pub epsilon: f32,
+    pub max_steps: u32,
+    /// Evaluations per pixel over every pixel of every scene.
+    pub evaluations_mean: f64,
+    /// The worst scene's depth error p95.
+    pub depth_error_p95: f64,
+    pub false_hits: u64,
+    pub false_misses: u64,
+    pub non_finite: u64,
+    /// GPU milliseconds per frame, summed over the scenes (timestamps or wall clock).
+    pub gpu_ms: Option<f64>,
+    /// Whether no other point of the same method is at least as good in both cost and error.
+    pub pareto: bool,
+}
+
+/// The bench: each method over [`EPSILONS`] x [`BUDGETS`] on `scenes`, rendered on `gpu` if
+/// given (for timings; accuracy is the same algorithm's) or the CPU.
+pub fn sweep(
+    scenes: &[(String, Scene, Program)],
+    size: (u32, u32),
+    gpu: Option<&Gpu>,
+    progress: &dyn Fn(),
+) -> Result<Vec<BenchPoint>, String> {
+    let views: Vec<View> = scenes
+        .iter()
+        .map(|(_, scene, _)| View {
+            camera: scene.camera.unwrap_or_default(),
+            light: scene.light.unwrap_or_else(march::default_light),
+            ..View::sized(size.0, size.1)
+        })
+        .collect();
+    let truths: Vec<_> = scenes
+        .iter()
+        .zip(&views)
+        .map(|((_, _, program), view)| references(program, view))
+        .collect::<Result<_, _>>()
+        .map_err(|e| e.to_string())?;
+    let mut points = Vec::new();
+    for method in Method::ALL {
+        for epsilon in EPSILONS {
+            for max_steps in BUDGETS {
+                let (mut evaluations, mut pixels, mut worst) = (0.0, 0u64, 0.0f64);
+                let (mut false_hits, mut false_misses, mut non_finite) = (0, 0, 0);
+                let mut gpu_ms = gpu.map(|_| 0.0);
+                for (((_, _, program), view), truths) in scenes.iter().zip(&views).zip(&truths) {
+                    let view = View {
+                        settings: MarchSettings {
+                            max_steps,
+                            epsilon,
+                            max_dist: view.settings.max_dist,
+                            method,
+                        },
+                        ..view.clone()
+                    };
+                    let render: Render = match gpu {
+                        Some(gpu) => {
+                            let frame = gpu
+                                .render(program, &view)
+                                .map_err(|e: GpuError| e.to_string())?;
+                            if let Some(ms) = gpu_ms.as_mut() {
+                                *ms += frame.timing.ms;
+                            }
+                            frame.render
+                        }
+                        None => march::render::<f32>(program, &view).map_err(|e| e.to_string())?,
+                    };
+                    let a = accuracy(program, &view, &render, truths);
+                    evaluations += a.evaluations.mean * a.pixels as f64;
+                    pixels += a.pixels;
+                    worst = worst.max(a.depth_error.p95);
+                    false_hits += a.false_hits;
+                    false_misses += a.false_misses;
+                    non_finite += a.non_finite;
+                }
+                points.push(BenchPoint {
+                    method: method.name(),
+                    epsilon,
+                    max_steps,
+                    evaluations_mean: evaluations / pixels.max(1) as f64,
+                    depth_error_p95: worst,
+                    false_hits,
+                    false_misses,
+                    non_finite,
+                    gpu_ms,
+                    pareto: false,
+                });
+                progress();
+            }
+        }
+    }
+    mark_pareto(&mut points);
+    Ok(points)
+}
+
+/// The error a point is charted with: the depth error p95, or 1 for configurations that
+/// misclassify pixels (false hits or misses make the depth error moot).
+pub fn chart_error(p: &BenchPoint) -> f64 {
+    if p.false_hits + p.false_misses > 0 {
+        1.0
+    } else {
+        p.depth_error_p95.max(1e-9)
+    }
+}
+
+fn mark_pareto(points: &mut [BenchPoint]) {
+    let snapshot = points.to_vec();
+    for p in points.iter_mut() {
+        let (cost, err) = (p.evaluations_mean, chart_error(p));
+        p.pareto = !snapshot.iter().any(|q| {
+            q.method == p.method
+                && q.evaluations_mean <= cost
+                && chart_error(q) <= err
+                && (q.evaluations_mean < cost || chart_error(q) < err)
+        });
+    }
+}

@@ -1,0 +1,125 @@
+//! `sdf bench`: every method over epsilon and step budget, error against cost, with a chart.
+
+use std::path::PathBuf;
+
+use sdf_runtime::accuracy::{self, chart};
+
+use crate::Failure;
+use crate::files::{progress, write_atomically};
+use crate::options::{BackendKind, load, scene_name};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scene files (default: the standard set, built in).
+    scenes: Vec<PathBuf>,
+    /// Write the numbers as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Write the chart (SVG).
+    #[arg(long)]
+    chart: Option<PathBuf>,
+    /// Render on the GPU (with timings) or the CPU mirror; default: the GPU when there is one.
+    #[arg(long, value_enum)]
+    backend: Option<BackendKind>,
+    #[arg(long, default_value_t = 96)]
+    width: u32,
+    #[arg(long, default_value_t = 72)]
+    height: u32,
+}
+
+pub fn run(args: Args) -> Result<(), Failure> {
+    let mut scenes = Vec::new();
+    if args.scenes.is_empty() {
+        for (name, source) in sdf_runtime::STANDARD_SET {
+            let scene = sdf_runtime::dsl::parse_scene(source).map_err(Failure::runtime)?;
+            let program = sdf_runtime::dsl::lower(&scene.shape).map_err(Failure::runtime)?;
+            scenes.push((name.to_string(), scene, program));
+        }
+    } else {
+        for path in &args.scenes {
+            let (_, scene, program) = load(Some(path))?;
+            scenes.push((scene_name(Some(path)), scene, program));
+        }
+    }
+    for (what, side) in [("width", args.width), ("height", args.height)] {
+        if side == 0 || side > 4096 {
+            return Err(Failure::bad_input(format!(
+                "--{what} must be between 1 and 4096, got {side}"
+            )));
+        }
+    }
+    let common = crate::options::Common::backend_only(args.backend);
+    let gpu = common.gpu()?;
+    let total = (sdf_runtime::dsl::march::Method::ALL.len()
+        * accuracy::EPSILONS.len()
+        * accuracy::BUDGETS.len()) as u64;
+    let bar = progress(total, "sweeping");
+    let points = accuracy::sweep(&scenes, (args.width, args.height), gpu.as_ref(), &|| {
+        bar.inc(1)
+    })
+    .map_err(Failure::runtime)?;
+    bar.finish_and_clear();
+    let names: Vec<&str> = scenes.iter().map(|(n, ..)| n.as_str()).collect();
+    let backend = gpu
+        .as_ref()
+        .map_or("CPU".to_string(), |g| g.adapter().to_string());
+    println!(
+        "{} scenes ({}) at {} x {}, on {backend}",
+        scenes.len(),
+        names.join(", "),
+        args.width,
+        args.height
+    );
+    println!(
+        "{:<8} {:>8} {:>6} {:>12} {:>12} {:>6} {:>6} {:>9} {:>7}",
+        "method",
+        "epsilon",
+        "steps",
+        "evals/pixel",
+        "depth p95",
+        "f.hit",
+        "f.miss",
+        "GPU ms",
+        "pareto"
+    );
+    for p in &points {
+        println!(
+            "{:<8} {:>8} {:>6} {:>12.2} {:>12.3e} {:>6} {:>6} {:>9} {:>7}",
+            p.method,
+            p.epsilon,
+            p.max_steps,
+            p.evaluations_mean,
+            p.depth_error_p95,
+            p.false_hits,
+            p.false_misses,
+            p.gpu_ms.map_or("-".into(), |ms| format!("{ms:.3}")),
+            if p.pareto { "*" } else { "" }
+        );
+    }
+    if let Some(path) = &args.json {
+        let json = serde_json::json!({
+            "scenes": names, "width": args.width, "height": args.height, "backend": backend, "points": points,
+        });
+        write_atomically(
+            path,
+            serde_json::to_string_pretty(&json)
+                .expect("serialises")
+                .as_bytes(),
+        )?;
+    }
+    if let Some(path) = &args.chart {
+        let title = format!(
+            "error against cost: {} scenes, {} x {}",
+            scenes.len(),
+            args.width,
+            args.height
+        );
+        write_atomically(
+            path,
+            chart::svg(&points, &title)
+                .map_err(Failure::runtime)?
+                .as_bytes(),
+        )?;
+    }
+    Ok(())
+}
