@@ -27,16 +27,19 @@ fn draw<DB: DrawingBackend>(
         .fold(1.0, f64::max)
         * 1.1;
     let y_min = points.iter().map(chart_error).fold(1.0, f64::min).max(1e-9) / 2.0;
+    let y_max = points.iter().map(chart_error).fold(y_min, f64::max) * 2.0;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 20))
         .margin(16)
         .x_label_area_size(44)
         .y_label_area_size(64)
-        .build_cartesian_2d(0.0..x_max, (y_min..2.0).log_scale())?;
+        .build_cartesian_2d(0.0..x_max, (y_min..y_max).log_scale())?;
     chart
         .configure_mesh()
         .x_desc("SDF evaluations per pixel (mean)")
-        .y_desc("depth error p95 (relative; 1 = pixels misclassified)")
+        .y_desc("error: share of pixels misclassified + depth error p95 (relative)")
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .x_label_formatter(&|v| format!("{v:.0}"))
         .draw()?;
     let colors = [
         RGBColor(200, 60, 40),

@@ -133,6 +133,8 @@ pub struct BenchPoint {
     pub max_steps: u32,
     /// Evaluations per pixel over every pixel of every scene.
     pub evaluations_mean: f64,
+    /// Pixels over all scenes.
+    pub pixels: u64,
     /// The worst scene's depth error p95.
     pub depth_error_p95: f64,
     pub false_hits: u64,
@@ -208,6 +210,7 @@ pub fn sweep(
                     epsilon,
                     max_steps,
                     evaluations_mean: evaluations / pixels.max(1) as f64,
+                    pixels,
                     depth_error_p95: worst,
                     false_hits,
                     false_misses,
@@ -223,14 +226,11 @@ pub fn sweep(
     Ok(points)
 }
 
-/// The error a point is charted with: the depth error p95, or 1 for configurations that
-/// misclassify pixels (false hits or misses make the depth error moot).
+/// The error a point is charted with: the share of pixels misclassified (false hits and
+/// misses) plus the depth error p95 of the others, both relative.
 pub fn chart_error(p: &BenchPoint) -> f64 {
-    if p.false_hits + p.false_misses > 0 {
-        1.0
-    } else {
-        p.depth_error_p95.max(1e-9)
-    }
+    let misclassified = (p.false_hits + p.false_misses) as f64 / p.pixels.max(1) as f64;
+    (misclassified + p.depth_error_p95).max(1e-9)
 }
 
 fn mark_pareto(points: &mut [BenchPoint]) {
