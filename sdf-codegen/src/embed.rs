@@ -105,14 +105,7 @@ fn params_struct(
         .iter()
         .map(|f| match blocks.iter().find(|(name, _)| *name == f.param) {
             Some((_, tokens)) => quote!(#krate::__private::param_value({ #tokens })),
-            None => {
-                let d = proc_macro2::Literal::f32_suffixed(f.default.abs());
-                if f.default < 0.0 {
-                    quote!(-#d)
-                } else {
-                    quote!(#d)
-                }
-            }
+            None => crate::rust::f32_literal(f.default),
         })
         .collect();
     let setters: Vec<Ident> = u
@@ -168,14 +161,7 @@ fn all_values(program: &Program, u: Option<&UniformLayout>) -> TokenStream {
                 let name = field(&f.param);
                 quote!(params.#name)
             }
-            None => {
-                let d = proc_macro2::Literal::f32_suffixed(p.default.abs());
-                if p.default < 0.0 {
-                    quote!(-#d)
-                } else {
-                    quote!(#d)
-                }
-            }
+            None => crate::rust::f32_literal(p.default),
         }
     });
     quote!([#(#values),*])

@@ -10,6 +10,12 @@ use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 use sdf_dsl::program::{Binary, Id, Inst, Program, Ty, Unary};
 
+/// A finite f32 as a Rust expression (`1.5f32`, `-0.25f32`).
+pub(crate) fn f32_literal(v: f32) -> TokenStream {
+    let lit = Literal::f32_suffixed(v.abs());
+    if v < 0.0 { quote!(-#lit) } else { quote!(#lit) }
+}
+
 /// `fn #name<L: #krate::eval::Lane>(p: [L; 3], params: &[L; N]) -> L`, the signed distance
 /// of `program`, N its number of parameters (in `Program::params` order).
 pub fn distance_function(program: &Program, name: &Ident, krate: &TokenStream) -> TokenStream {
@@ -31,9 +37,7 @@ pub fn distance_function(program: &Program, name: &Ident, krate: &TokenStream) -
         let values: Vec<TokenStream> = match program.inst(id) {
             Inst::Point => (0..3usize).map(|l| quote!(p[#l])).collect(),
             Inst::Const(bits) => {
-                let v = f32::from_bits(bits);
-                let lit = Literal::f32_suffixed(v.abs());
-                let lit = if v < 0.0 { quote!(-#lit) } else { quote!(#lit) };
+                let lit = f32_literal(f32::from_bits(bits));
                 vec![quote!(L::from_f32(#lit))]
             }
             Inst::Bool(b) => vec![quote!(L::truth(#b))],

@@ -369,22 +369,60 @@ fn more_bad_input_exits_2_without_a_panic() {
 #[test]
 fn bench_and_stress_write_their_tables_and_chart() {
     let (json, chart) = (temp("bench.json"), temp("bench.svg"));
-    let run = ok(&["bench", "--backend", "cpu", "--width", "24", "--height", "18", "--json", json.to_str().unwrap(), "--chart", chart.to_str().unwrap()]);
+    let run = ok(&[
+        "bench",
+        "--backend",
+        "cpu",
+        "--width",
+        "24",
+        "--height",
+        "18",
+        "--json",
+        json.to_str().unwrap(),
+        "--chart",
+        chart.to_str().unwrap(),
+    ]);
     let table = String::from_utf8(run.stdout).expect("utf-8");
-    assert!(table.contains("relaxed") && table.contains("sphere"), "{table}");
-    let numbers: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).expect("JSON")).expect("JSON");
+    assert!(
+        table.contains("relaxed") && table.contains("sphere"),
+        "{table}"
+    );
+    let numbers: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&json).expect("JSON")).expect("JSON");
     // Every method over four epsilons and three budgets, each with its Pareto mark.
     assert_eq!(numbers["points"].as_array().unwrap().len(), 2 * 4 * 3);
-    assert!(numbers["points"].as_array().unwrap().iter().any(|p| p["pareto"] == true));
+    assert!(
+        numbers["points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|p| p["pareto"] == true)
+    );
     let svg = std::fs::read_to_string(&chart).expect("an SVG");
-    assert!(svg.starts_with("<svg") && svg.contains("relaxed"), "{}", &svg[..200]);
+    assert!(
+        svg.starts_with("<svg") && svg.contains("relaxed"),
+        "{}",
+        &svg[..200]
+    );
 
     let json = temp("stress.json");
-    let run = ok(&["stress", "--method", "relaxed", "--json", json.to_str().unwrap()]);
+    let run = ok(&[
+        "stress",
+        "--method",
+        "relaxed",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
     let table = String::from_utf8(run.stdout).expect("utf-8");
     assert!(table.contains("offset 10^6, rebased"), "{table}");
-    let rows: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).expect("JSON")).expect("JSON");
+    let rows: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&json).expect("JSON")).expect("JSON");
     let rows = rows.as_array().unwrap();
-    assert!(rows.len() >= 16 && rows.iter().all(|r| r["method"] == "relaxed" && r["non_finite"] == 0));
+    assert!(
+        rows.len() >= 16
+            && rows
+                .iter()
+                .all(|r| r["method"] == "relaxed" && r["non_finite"] == 0)
+    );
     assert_eq!(sdf(&["stress", "--method", "warp"]).status.code(), Some(2));
 }
