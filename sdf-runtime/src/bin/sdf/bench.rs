@@ -107,19 +107,15 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 .as_bytes(),
         )?;
     }
+    let title = format!(
+        "error against cost: {} scenes, {} x {}, {backend}",
+        scenes.len(),
+        args.width,
+        args.height
+    );
     if let Some(path) = &args.chart {
-        let title = format!(
-            "error against cost: {} scenes, {} x {}",
-            scenes.len(),
-            args.width,
-            args.height
-        );
-        write_atomically(
-            path,
-            chart::svg(&points, &title)
-                .map_err(Failure::runtime)?
-                .as_bytes(),
-        )?;
+        let svg = chart::svg(&points, &title).map_err(Failure::runtime)?;
+        write_atomically(path, svg.as_bytes())?;
     }
     Ok(())
 }
