@@ -20,9 +20,9 @@ fn row(case: &str, method: Method) -> &'static StressRow {
 #[test]
 fn the_relaxed_method_meets_the_stress_goals_but_one_listed_case() {
     let faults = stress_goals(stress(), Method::Relaxed);
-    // Measured and documented in docs/ACCURACY.md: on the sphere 10^4 away, the pixel-footprint
-    // termination stops 100 epsilon short and three secant steps leave a relative depth error
-    // of about 1e-6, where the chapter's loop, stopping at epsilon, has 5e-7.
+    // Measured and documented in docs/ACCURACY.md: on the sphere 10^4 away the relaxed
+    // method's depth error p95 is 1.1e-6 (about ten f32 ULPs of t there), the chapter's
+    // loop's 5.3e-7.
     assert!(
         faults
             .iter()
