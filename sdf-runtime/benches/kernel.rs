@@ -98,7 +98,6 @@ fn main() {
     let frames: usize = value("--frames").and_then(|f| f.parse().ok()).unwrap_or(30);
     let json = value("--json");
     let cpu = !args.iter().any(|a| a == "--no-cpu");
-    let gpu_only = args.iter().any(|a| a == "--gpu-only");
 
     let fifty = fifty_scene();
     let scenes: [(&'static str, Program, &str, Camera); 2] = [
@@ -176,7 +175,7 @@ fn main() {
             out.insert("gpu".into(), gpu_rows.into());
         }
     }
-    if cpu && !gpu_only {
+    if cpu {
         let threads = rayon::current_num_threads();
         println!("CPU mirror ({threads} threads), 480 x 270:");
         let mut cpu_rows = Vec::new();

@@ -171,16 +171,51 @@ impl Gpu {
         self.alive()
     }
 
-    /// Copies a buffer back to the CPU (the buffer must allow `COPY_SRC`).
-    fn read(&self, buffer: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, GpuError> {
-        let staging = self.checked(GpuError::Runtime, || {
+    /// A buffer of `size` bytes, created under the error scopes.
+    fn buffer(
+        &self,
+        label: &str,
+        size: u64,
+        usage: wgpu::BufferUsages,
+    ) -> Result<wgpu::Buffer, GpuError> {
+        self.checked(GpuError::Runtime, || {
             self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("readback"),
+                label: Some(label),
                 size,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                usage,
                 mapped_at_creation: false,
             })
-        })?;
+        })
+    }
+
+    /// One compute pass of `pipeline` with its bind groups, submitted.
+    fn dispatch(
+        &self,
+        pipeline: &wgpu::ComputePipeline,
+        groups: &[(u32, wgpu::BindGroup)],
+        workgroups: [u32; 2],
+    ) -> Result<(), GpuError> {
+        self.checked(GpuError::Runtime, || {
+            let mut encoder = self.device.create_command_encoder(&Default::default());
+            {
+                let mut pass = encoder.begin_compute_pass(&Default::default());
+                pass.set_pipeline(pipeline);
+                for (index, group) in groups {
+                    pass.set_bind_group(*index, group, &[]);
+                }
+                pass.dispatch_workgroups(workgroups[0], workgroups[1], 1);
+            }
+            self.queue.submit([encoder.finish()]);
+        })
+    }
+
+    /// Copies a buffer back to the CPU (the buffer must allow `COPY_SRC`).
+    fn read(&self, buffer: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, GpuError> {
+        let staging = self.buffer(
+            "readback",
+            size,
+            wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        )?;
         let mut encoder = self.device.create_command_encoder(&Default::default());
         encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
         self.queue.submit([encoder.finish()]);

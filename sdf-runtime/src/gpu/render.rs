@@ -148,14 +148,11 @@ impl Gpu {
             origin,
             size: [1, 1],
         };
-        let output = self.checked(GpuError::Runtime, || {
-            self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("trace"),
-                size,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            })
-        })?;
+        let output = self.buffer(
+            "trace",
+            size,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        )?;
         let marching = Marching::new(program, view);
         let frame = self.uniform("frame", &kernel::frame_bytes(view, &marching, tile))?;
         let ray_buffer = self.uniform("ray", &kernel::trace_ray_bytes(ray))?;
@@ -169,18 +166,7 @@ impl Gpu {
             self.params(kernel.scene.uniforms.as_ref(), &view.params)?
                 .as_ref(),
         )?;
-        self.checked(GpuError::Runtime, || {
-            let mut encoder = self.device.create_command_encoder(&Default::default());
-            {
-                let mut pass = encoder.begin_compute_pass(&Default::default());
-                pass.set_pipeline(&pipeline);
-                for (index, group) in &groups {
-                    pass.set_bind_group(*index, group, &[]);
-                }
-                pass.dispatch_workgroups(1, 1, 1);
-            }
-            self.queue.submit([encoder.finish()]);
-        })?;
+        self.dispatch(&pipeline, &groups, [1, 1])?;
         let bytes = self.read(&output, size)?;
         kernel::decode_trace(&bytes).map_err(|e| GpuError::Runtime(e.to_string()))
     }
@@ -387,14 +373,11 @@ impl Renderer<'_> {
     ) -> Result<(Vec<u8>, Vec<u64>, f64), GpuError> {
         let gpu = self.gpu;
         let (offsets, total) = offsets(batch);
-        let output = gpu.checked(GpuError::Runtime, || {
-            gpu.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("pixels"),
-                size: total,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            })
-        })?;
+        let output = gpu.buffer(
+            "pixels",
+            total,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        )?;
         let mut groups = Vec::with_capacity(batch.len());
         for (tile, &offset) in batch.iter().zip(&offsets) {
             let frame = gpu.uniform("frame", &kernel::frame_bytes(view, marching, *tile))?;
@@ -423,14 +406,11 @@ impl Renderer<'_> {
             None => None,
         };
         let resolved = match queries {
-            Some(count) => Some(gpu.checked(GpuError::Runtime, || {
-                gpu.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("timestamps"),
-                    size: 8 * count as u64,
-                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                    mapped_at_creation: false,
-                })
-            })?),
+            Some(count) => Some(gpu.buffer(
+                "timestamps",
+                8 * count as u64,
+                wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            )?),
             None => None,
         };
         let start = Instant::now();

@@ -58,40 +58,30 @@ impl Gpu {
         }
         let padded: Vec<[f32; 4]> = points.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect();
         let size = (n * 4) as u64;
-        let (input, output) = self.checked(GpuError::Runtime, || {
-            let input = self
-                .device
+        let input = self.checked(GpuError::Runtime, || {
+            self.device
                 .create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("points"),
                     contents: bytemuck::cast_slice(&padded),
                     usage: wgpu::BufferUsages::STORAGE,
-                });
-            let output = self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("distances"),
-                size,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            (input, output)
+                })
         })?;
+        let output = self.buffer(
+            "distances",
+            size,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        )?;
         let groups = self.bind_groups(
             pipeline,
             &[input.as_entire_binding(), output.as_entire_binding()],
             params,
         )?;
         let workgroups = (n as u32).div_ceil(WORKGROUP);
-        self.checked(GpuError::Runtime, || {
-            let mut encoder = self.device.create_command_encoder(&Default::default());
-            {
-                let mut pass = encoder.begin_compute_pass(&Default::default());
-                pass.set_pipeline(pipeline);
-                for (index, group) in &groups {
-                    pass.set_bind_group(*index, group, &[]);
-                }
-                pass.dispatch_workgroups(workgroups.min(ROW), workgroups.div_ceil(ROW), 1);
-            }
-            self.queue.submit([encoder.finish()]);
-        })?;
+        self.dispatch(
+            pipeline,
+            &groups,
+            [workgroups.min(ROW), workgroups.div_ceil(ROW)],
+        )?;
         let bytes = self.read(&output, size)?;
         drop(input);
         Ok(bytemuck::cast_slice(&bytes).to_vec())

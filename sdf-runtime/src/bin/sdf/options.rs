@@ -136,14 +136,7 @@ impl Common {
 
     /// The View these options describe for `scene`, checked.
     pub fn view(&self, scene: &Scene, program: &Program) -> Result<View, Failure> {
-        let method = Method::from_name(&self.method).ok_or_else(|| {
-            let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
-            Failure::bad_input(format!(
-                "unknown --method `{}`; the methods are: {}",
-                self.method,
-                names.join(", ")
-            ))
-        })?;
+        let method = parse_method(&self.method)?;
         let base = scene.camera.unwrap_or_default();
         let camera = Camera {
             position: self.camera.unwrap_or(base.position),
@@ -200,6 +193,17 @@ impl Common {
             },
         }
     }
+}
+
+/// A `--method` name, or a bad-input error listing the methods.
+pub fn parse_method(name: &str) -> Result<Method, Failure> {
+    Method::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+        Failure::bad_input(format!(
+            "unknown --method `{name}`; the methods are: {}",
+            names.join(", ")
+        ))
+    })
 }
 
 /// `--param NAME=VALUE` values in `Program::params` order (defaults elsewhere).

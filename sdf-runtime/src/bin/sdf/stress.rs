@@ -24,13 +24,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
     } else {
         args.methods
             .iter()
-            .map(|m| {
-                Method::from_name(m).ok_or_else(|| {
-                    Failure::bad_input(format!(
-                        "unknown --method `{m}`; the methods are: sphere, relaxed"
-                    ))
-                })
-            })
+            .map(|m| crate::options::parse_method(m))
             .collect::<Result<_, _>>()?
     };
     let cases = accuracy::stress::cases().len() as u64;
