@@ -18,18 +18,9 @@ fn row(case: &str, method: Method) -> &'static StressRow {
 }
 
 #[test]
-fn the_default_method_meets_the_stress_goals_but_one_listed_case() {
+fn the_default_method_meets_the_stress_goals() {
     let faults = stress_goals(stress(), Method::default());
-    // Measured and documented in docs/ACCURACY.md: on the sphere 10^4 away the default
-    // method's depth error p95 is 1.2e-6 (about ten f32 ULPs of t there), the chapter's
-    // loop's 5.3e-7: the f32 field's root lies beyond the true one there, and the chapter's
-    // loop, which stops up to ε short of it, happens to land nearer.
-    assert!(
-        faults
-            .iter()
-            .all(|f| f.starts_with("far object: depth error")),
-        "{faults:#?}"
-    );
+    assert!(faults.is_empty(), "{faults:#?}");
 }
 
 #[test]

@@ -10,7 +10,7 @@ use serde::Serialize;
 use super::reference::{Truth, truth};
 
 /// The reference resolution along the ray, relative to 1 + t.
-const RESOLUTION: f64 = 1e-6;
+const RESOLUTION: f64 = 1e-8;
 
 /// The reference truth for every pixel of `view`.
 pub fn references(program: &Program, view: &View) -> Result<Vec<Truth>, ViewError> {

@@ -28,6 +28,32 @@ pub struct Truth {
 /// The most enclosures one ray may take.
 const BUDGET: usize = 200_000;
 
+/// A graze (the field within the resolution of zero, no sign change) is the hit unless the
+/// field changes sign within this many resolutions behind it: a ray that meets a surface at
+/// a cosine of incidence down to 1 / `GRAZE_WINDOW` is then certified at its root.
+const GRAZE_WINDOW: f64 = 100.0;
+
+/// Point bisection narrows a certified bracket to this resolution relative to 1 + t: far
+/// below f32's, so that a method's depth error is its own and not the bracket's.
+const ROOT_RESOLUTION: f64 = 1e-13;
+
+/// The root in `[a, b]`, where the field reads positive at `a` and not at `b`: the near end
+/// of a bracket [`ROOT_RESOLUTION`] wide.
+fn bisect(point: &mut Evaluator<'_, f64>, ro: DVec3, rd: DVec3, mut a: f64, mut b: f64) -> f64 {
+    while b - a > ROOT_RESOLUTION * (1.0 + a) {
+        let mid = 0.5 * (a + b);
+        if mid <= a || mid >= b {
+            break;
+        }
+        if point.distance(ro + rd * mid) > 0.0 {
+            a = mid;
+        } else {
+            b = mid;
+        }
+    }
+    a
+}
+
 /// The truth about the ray `ro + t rd` for t in [0, end], to a resolution of `tol (1 + t)`.
 pub fn truth(
     eval: &mut Evaluator<'_, Interval>,
@@ -45,7 +71,18 @@ pub fn truth(
     let mut clearance = f64::INFINITY;
     let mut stack = vec![(0.0, end)];
     let mut spent = 0;
+    // The first place the field came within the resolution of zero without changing sign.
+    let mut graze: Option<f64> = None;
+    let grazed = |at: f64, clearance: f64| Truth {
+        hit: Some(at),
+        certified: false,
+        clearance,
+        exhausted: false,
+    };
     while let Some((a, b)) = stack.pop() {
+        if let Some(g) = graze.filter(|&g| a > g + GRAZE_WINDOW * tol * (1.0 + g)) {
+            return grazed(g, clearance);
+        }
         spent += 1;
         if spent > BUDGET {
             return Truth {
@@ -63,11 +100,16 @@ pub fn truth(
         if f.hi < 0.0 || b - a <= tol * (1.0 + a) {
             // The first segment that may hold the surface (segments are visited in order).
             let (fa, fb) = (point.distance(ro + rd * a), point.distance(ro + rd * b));
-            let certified = fa <= 0.0 || (fa > 0.0 && fb <= 0.0);
-            if certified {
+            if fa <= 0.0 || fb <= 0.0 {
+                // Past a graze the field was positive at its start, so the root lies after.
+                let hit = match (fa <= 0.0, graze) {
+                    (false, _) => bisect(point, ro, rd, a, b),
+                    (true, Some(g)) => bisect(point, ro, rd, g, a),
+                    (true, None) => a,
+                };
                 return Truth {
-                    hit: Some(a),
-                    certified,
+                    hit: Some(hit),
+                    certified: true,
                     clearance,
                     exhausted: false,
                 };
@@ -75,13 +117,8 @@ pub fn truth(
             // No sign change: the ray grazes within the resolution here; it comes no nearer
             // than the enclosure allows, and the search goes on behind it.
             clearance = clearance.min(f.lo.max(0.0));
-            if fa.min(fb) <= tol * (1.0 + a) {
-                return Truth {
-                    hit: Some(a),
-                    certified: false,
-                    clearance,
-                    exhausted: false,
-                };
+            if graze.is_none() && fa.min(fb) <= tol * (1.0 + a) {
+                graze = Some(a);
             }
             continue;
         }
@@ -89,10 +126,13 @@ pub fn truth(
         stack.push((mid, b));
         stack.push((a, mid));
     }
-    Truth {
-        hit: None,
-        certified: false,
-        clearance,
-        exhausted: false,
+    match graze {
+        Some(g) => grazed(g, clearance),
+        None => Truth {
+            hit: None,
+            certified: false,
+            clearance,
+            exhausted: false,
+        },
     }
 }
