@@ -351,17 +351,15 @@ fn the_cpu_mirror_in_f32_passes_the_same_cross_check() {
 
 #[test]
 fn an_overlap_test_decided_by_rounding_is_explained_and_nothing_else_is() {
-    // Measured: at pixel (446, 437) of `examples/shells.sdf` at 800 x 600, the f32 and f64
-    // marches of the default method reach one over-relaxed step whose safe spheres miss
-    // overlapping by 1e-4 of the step; f64 steps back, f32 goes on (19 steps against 22,
-    // the same hit). The H100 kernel does what the f32 mirror does.
-    let source = include_str!("../../examples/shells.sdf");
+    // Measured: at two pixels of `examples/parametric.sdf` at 800 x 600 the f32 and f64
+    // marches of the default method reach an over-relaxed step whose safe spheres miss
+    // overlapping by less than 1e-3 of the step, and only one of them steps back. (On the
+    // H100 the kernel did what the f32 mirror does, at such a pixel of `shells.sdf` under
+    // the method's earlier constants.)
+    let source = include_str!("../../examples/parametric.sdf");
     let scene = sdf_dsl::parse_scene(source).expect("parses");
     let p = sdf_dsl::lower(&scene.shape).expect("lowers");
-    let view = View {
-        camera: scene.camera.expect("the example has a camera"),
-        ..View::sized(800, 600)
-    };
+    let view = View::of_scene(&scene, 800, 600);
     let cpu = march::render::<f32>(&p, &view).expect("renders");
     let report = cross_check(&p, &view, &cpu, "cpu f32").expect("checks");
     assert!(report.passed(), "{}", report.summary());

@@ -228,7 +228,7 @@ fn adaptive_omega(accepted: bool, t_a: f32, d_a: f32, t: f32, d: f32) -> f32 {{
 // {title}.
 // Hit below the pixel footprint max(epsilon, min(threshold_slope t, {cap} epsilon)), confirmed
 // by a refinement that reaches |d| < epsilon. Where it does not (a graze), the threshold is
-// epsilon and steps are at least one footprint until the field is above the footprint again.
+// epsilon and steps are at least half a pixel until the field is above the footprint again.
 fn march(ro: vec3<f32>, rd: vec3<f32>) -> Marched {{
     var omega = {omega_start};
     var t = 0.0;
@@ -250,6 +250,11 @@ fn march(ro: vec3<f32>, rd: vec3<f32>) -> Marched {{
             omega = 1.0;
             continue;
         }}
+        // Past the maximum distance nothing is hit (an over-relaxed step or the refinement
+        // may land well past it).
+        if t > frame.max_dist {{
+            return Marched(t, MISS, steps);
+        }}
         if d < select(footprint, frame.epsilon, grazing) {{
             // A ray that starts inside a solid hits at t = 0, unrefined.
             if !accepted {{
@@ -258,18 +263,15 @@ fn march(ro: vec3<f32>, rd: vec3<f32>) -> Marched {{
             let best = refine(ro, rd, t_a, d_a, t, d, steps);
             steps += best.spent;
             if abs(best.d) < frame.epsilon || d < 0.0 {{
-                return Marched(best.t, HIT, steps);
+                return Marched(best.t, select(HIT, MISS, best.t > frame.max_dist), steps);
             }}
             grazing = true;
-        }}
-        if t > frame.max_dist {{
-            return Marched(t, MISS, steps);
         }}{choose_omega}
         accepted = true;
         t_a = t;
         d_a = d;
         let step = radius * omega;
-        t += select(step, max(step, footprint), grazing);
+        t += select(step, max(step, footprint * {graze_step}), grazing);
     }}
     return Marched(t, LIMIT, steps);
 }}
@@ -317,6 +319,7 @@ fn refine(ro: vec3<f32>, rd: vec3<f32>, t0: f32, d0: f32, t1: f32, d1: f32, step
                 reach = literal(REFINE_REACH),
                 tolerance = literal(REFINE_TOLERANCE),
                 cap = literal(CONE_CAP),
+                graze_step = literal(GRAZE_STEP),
                 record = record_at("steps"),
                 refine_record = record_at("steps + best.spent"),
             )

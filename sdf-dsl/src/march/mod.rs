@@ -10,7 +10,8 @@
 //! - Loop ([`Method::Sphere`]): `t = 0`; up to `max_steps` times: `d = sdf(ro + rd t)`; hit
 //!   if `d < epsilon`, miss if `t > max_dist`, else `t += d`. Running out of steps is the
 //!   third outcome. The over-relaxed methods ([`Method::Relaxed`], [`Method::Adaptive`], the
-//!   default) keep the three outcomes and refine their hits; see [`Method`].
+//!   default) keep the three outcomes and refine their hits, and test the maximum distance
+//!   before the hit (an over-relaxed step may land well past it); see [`Method`].
 //! - Shading: see [`Shading`] and [`shade`].
 
 mod float;
@@ -50,7 +51,7 @@ pub mod constants {
     /// The over-relaxation factor of the `relaxed` method (Keinert et al. 2014 use 1.2 to 1.6).
     pub const OMEGA: f32 = 1.6;
     /// The most secant steps a refinement takes (it decides between a hit and a graze after).
-    pub const REFINE_STEPS: u32 = 3;
+    pub const REFINE_STEPS: u32 = 4;
     /// A refinement step moves at most this many times the distance read.
     pub const REFINE_REACH: f32 = 32.0;
     /// Refinement stops once the distance read is below this fraction of ε.
@@ -59,10 +60,17 @@ pub mod constants {
     pub const ADAPTIVE_SAFETY: f32 = 0.95;
     pub const OMEGA_MAX: f32 = 2.5;
     /// The pixel footprint, where the over-relaxed methods start refining, is
-    /// `max(ε, min(CONE · θ · t, CONE_CAP ε))`, θ the angle one pixel spans: half a pixel,
-    /// but never more than 100 ε, so that far surfaces are still refined from near them.
-    pub const CONE: f32 = 0.5;
+    /// `max(ε, min(CONE · θ · t, CONE_CAP ε))`, θ the angle one pixel spans: two pixels, but
+    /// never more than 100 ε, so that far surfaces are still refined from near them. (Half a
+    /// pixel, as first chosen, starts the refinement so late in large images that the saving
+    /// over the chapter's loop fell from 35% at 96 x 72 to 25% at 960 x 540; two pixels keep
+    /// 37% and 32% there, with no false hits; docs/ACCURACY.md.)
+    pub const CONE: f32 = 2.0;
     pub const CONE_CAP: f32 = 100.0;
+    /// A graze is crossed in steps of at least this share of the footprint: half a pixel.
+    /// (A whole footprint steps over sub-pixel corners of distorted solids that the
+    /// reference sees the ray clip.)
+    pub const GRAZE_STEP: f32 = 0.25;
 }
 
 /// The largest image side: past it an image is bad input, not an allocation attempt.
@@ -78,9 +86,9 @@ pub enum Method {
     /// Over-relaxed sphere tracing (Keinert et al. 2014, "Enhanced Sphere Tracing"): step
     /// ω d, and where the safe spheres of consecutive samples stop overlapping, step back and
     /// go on with ω = 1; steps divided by the scene's Lipschitz bound where it has operations
-    /// that are not distance bounds; below half a pixel's footprint (or ε), up to
+    /// that are not distance bounds; below the pixel footprint (or ε), up to
     /// [`constants::REFINE_STEPS`] secant steps on the last two samples, a hit where they
-    /// read below ε and else a graze the ray crosses in footprint-long steps.
+    /// read below ε and else a graze the ray crosses in steps of at least half a pixel.
     Relaxed,
     /// Relaxed, with the factor chosen before every step from the last two samples
     /// (Bálint and Valasek 2018, "Accelerating Sphere Tracing"). The default: on the
@@ -483,7 +491,7 @@ fn relaxed<F: Float>(
     let mut t = F::ZERO;
     // Set where a refinement found no surface (the ray passes within a footprint of one
     // without reaching it) and until the field is above the footprint again: meanwhile the
-    // threshold is ε, and steps are at least one footprint, uncertified, so that the ray
+    // threshold is ε, and steps are at least half a pixel, uncertified, so that the ray
     // crosses the graze in a few steps; one that lands inside a solid is refined from there.
     let mut grazing = false;
     // The last sample the loop went on from (not one it stepped back from).
@@ -508,6 +516,15 @@ fn relaxed<F: Float>(
             omega = F::ONE;
             continue;
         }
+        // Past the maximum distance nothing is hit, however near a surface the sample (an
+        // over-relaxed step may land well past it, and so may the refinement below).
+        if t > max_dist {
+            return Ray {
+                outcome: Outcome::Miss,
+                t,
+                steps,
+            };
+        }
         if d < if grazing { epsilon } else { footprint } {
             // A ray that starts inside a solid hits at t = 0, unrefined, as the chapter's.
             let Some(a) = accepted else {
@@ -519,22 +536,20 @@ fn relaxed<F: Float>(
             };
             let (best, spent) = refine(sdf, ro, rd, m, a, Sample { t, d }, visit);
             steps += spent;
-            // (A sample inside the solid is a hit too: the field is then not a bound.)
+            // (A sample inside the solid is a hit too: the field is then not a bound.) One
+            // that the secant found past the maximum distance is a miss.
             if best.d.abs() < epsilon || d < F::ZERO {
                 return Ray {
-                    outcome: Outcome::Hit,
+                    outcome: if best.t > max_dist {
+                        Outcome::Miss
+                    } else {
+                        Outcome::Hit
+                    },
                     t: best.t,
                     steps,
                 };
             }
             grazing = true;
-        }
-        if t > max_dist {
-            return Ray {
-                outcome: Outcome::Miss,
-                t,
-                steps,
-            };
         }
         let b = Sample { t, d };
         if !keinert {
@@ -542,7 +557,11 @@ fn relaxed<F: Float>(
         }
         accepted = Some(b);
         let step = radius * omega;
-        t = t + if grazing { step.max(footprint) } else { step };
+        t = t + if grazing {
+            step.max(footprint * F::of(constants::GRAZE_STEP))
+        } else {
+            step
+        };
     }
     Ray {
         outcome: Outcome::Limit,

@@ -4,7 +4,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 use sdf_dsl::Program;
 use sdf_dsl::eval::{Dual, Interval, Tape};
-use sdf_dsl::march::{Marching, Outcome, Render, View, ViewError, pixel_uv, ray_dir};
+use sdf_dsl::march::{Outcome, Render, View, ViewError, pixel_uv, ray_dir};
 use serde::Serialize;
 
 use super::reference::{Truth, truth};
@@ -60,8 +60,8 @@ impl Spread {
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Accuracy {
     pub pixels: u64,
-    /// Hits where the reference ray never comes within the method's hit threshold of a
-    /// surface.
+    /// Hits where the reference ray never comes within ε of a surface (every method's hit
+    /// condition).
     pub false_hits: u64,
     /// Misses (or iteration limits) where the reference certifies a surface on the ray.
     pub false_misses: u64,
@@ -89,7 +89,10 @@ pub fn accuracy(
     render: &Render<f32>,
     truths: &[Truth],
 ) -> Accuracy {
-    let marching = Marching::new(program, view);
+    // Every method hits only where it read a distance below ε (the over-relaxed ones start
+    // refining at the pixel footprint, but confirm below ε): a hit on a ray that never comes
+    // within ε of a surface is false.
+    let epsilon = view.settings.epsilon as f64;
     let tape = Tape::distance(program);
     let mut gradient = tape.evaluator_with::<Dual<f64>>(&view.params);
     let ro = view.camera.position.as_dvec3();
@@ -116,7 +119,7 @@ pub fn accuracy(
         let hit = px.ray.outcome == Outcome::Hit;
         let t = px.ray.t as f64;
         match truth.hit {
-            None if hit && truth.clearance >= marching.threshold(t) => a.false_hits += 1,
+            None if hit && truth.clearance >= epsilon => a.false_hits += 1,
             Some(_) if hit => {
                 let t_ref = truth.hit.expect("a hit");
                 let error = (t - t_ref).abs() / t_ref.max(1e-9);

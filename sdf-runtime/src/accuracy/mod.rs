@@ -28,6 +28,8 @@ pub struct StressRow {
     pub terminated: bool,
     /// Why rays of this case may run out of steps, if they may.
     pub limit_expected: Option<&'static str>,
+    /// Why this case may have false hits, if it may.
+    pub false_hits_expected: Option<&'static str>,
 }
 
 fn lower(source: &str) -> Result<(Scene, Program), String> {
@@ -59,6 +61,7 @@ pub fn run_stress(methods: &[Method], progress: &dyn Fn(&str)) -> Result<Vec<Str
                 terminated: accuracy.limit_rate == 0.0,
                 accuracy,
                 limit_expected: case.limit_expected,
+                false_hits_expected: case.false_hits_expected,
             });
         }
         progress(case.name);
@@ -67,8 +70,8 @@ pub fn run_stress(methods: &[Method], progress: &dyn Fn(&str)) -> Result<Vec<Str
 }
 
 /// Where `default` falls short of the goals on the stress suite: non-finite values, false
-/// hits on exact scenes, unexpected iteration limits, a depth error p95 worse than the
-/// chapter's loop on the same case.
+/// hits on exact scenes (but the case that shows f32 failing), unexpected iteration limits,
+/// a depth error p95 worse than the chapter's loop on the same case.
 pub fn stress_goals(rows: &[StressRow], default: Method) -> Vec<String> {
     let mut faults = Vec::new();
     for r in rows.iter().filter(|r| r.method == default.name()) {
@@ -76,7 +79,7 @@ pub fn stress_goals(rows: &[StressRow], default: Method) -> Vec<String> {
         if a.non_finite > 0 {
             faults.push(format!("{}: {} non-finite values", r.case, a.non_finite));
         }
-        if r.exact && a.false_hits > 0 {
+        if r.exact && a.false_hits > 0 && r.false_hits_expected.is_none() {
             faults.push(format!(
                 "{}: {} false hits on an exact scene",
                 r.case, a.false_hits

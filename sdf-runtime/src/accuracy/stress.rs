@@ -12,6 +12,9 @@ pub struct Case {
     pub max_dist: f32,
     /// Rays of this case may end at the iteration limit, for this reason.
     pub limit_expected: Option<&'static str>,
+    /// Methods may hit where there is no surface, for this reason (f32 cannot hold the
+    /// scene); the case shows the failure that another case cures.
+    pub false_hits_expected: Option<&'static str>,
     /// Image size (the reference costs most where the scene is large).
     pub size: (u32, u32),
 }
@@ -32,6 +35,7 @@ fn case(name: &'static str, what: &'static str, source: impl Into<String>, camer
         camera,
         max_dist: 100.0,
         limit_expected: None,
+        false_hits_expected: None,
         size: (160, 120),
     }
 }
@@ -54,16 +58,21 @@ fn offset(name: &'static str, offset: f64, rebase: bool) -> Case {
         scene[0] as f32, scene[1] as f32, scene[2] as f32
     );
     let f = |v: [f64; 3]| v.map(|c| c as f32);
-    case(
-        name,
-        if rebase {
-            "a unit sphere at x = 10^6, camera and scene rebased in f64 to the camera"
-        } else {
-            "a unit sphere at x = 10^6, marched in f32 there (one f32 step is 0.06)"
-        },
-        source,
-        camera(f(eye), f(scene), 1.0),
-    )
+    Case {
+        false_hits_expected: (!rebase).then_some(
+            "a coordinate 10^6 away moves in f32 steps of 0.06, so near the silhouette the field reads below epsilon on rays that pass up to 4 epsilon from the sphere; rebasing cures it",
+        ),
+        ..case(
+            name,
+            if rebase {
+                "a unit sphere at x = 10^6, camera and scene rebased in f64 to the camera"
+            } else {
+                "a unit sphere at x = 10^6, marched in f32 there (one f32 step is 0.06)"
+            },
+            source,
+            camera(f(eye), f(scene), 1.0),
+        )
+    }
 }
 
 /// The suite.
