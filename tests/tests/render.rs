@@ -350,6 +350,41 @@ fn the_cpu_mirror_in_f32_passes_the_same_cross_check() {
 }
 
 #[test]
+fn a_hit_at_a_graze_the_reference_passed_is_explained_and_one_elsewhere_is_not() {
+    // The central ray of a 3 x 3 view runs along z and passes 1.2 ε above a unit sphere at
+    // z = 0 (t = 3), then hits a wall at z = 4 (t = 7). The H100 once hit such a graze in
+    // `mirrors.sdf` where the f64 reference passed it: a rounding decides the graze.
+    let p = program(
+        "sphere(1.0).translate(vec3(0.0, -1.0012, 0.0)) | plane(vec3(0.0, 0.0, -1.0), 4.0)",
+    );
+    let view = View {
+        camera: Camera {
+            position: glam::Vec3::new(0.0, 0.0, -3.0),
+            look_at: glam::Vec3::new(0.0, 0.0, 1.0),
+            zoom: 1.0,
+        },
+        ..View::sized(3, 3)
+    };
+    let reference = march::render::<f64>(&p, &view).expect("renders");
+    let centre = reference.pixel(1, 1).ray;
+    assert_eq!(centre.outcome, Outcome::Hit);
+    assert!(
+        (centre.t - 7.0).abs() < 0.01,
+        "the reference passes: {centre:?}"
+    );
+    let report_with_centre_at = |t: f32| {
+        let mut candidate = march::render::<f32>(&p, &view).expect("renders");
+        candidate.pixels[4].ray.t = t;
+        cross_check(&p, &view, &candidate, "cpu f32, edited").expect("checks")
+    };
+    let at_graze = report_with_centre_at(3.0);
+    assert!(at_graze.passed(), "{}", at_graze.summary());
+    assert_eq!(at_graze.grazing, 1, "{}", at_graze.summary());
+    let elsewhere = report_with_centre_at(5.0);
+    assert_eq!(elsewhere.unexplained, 1, "{}", elsewhere.summary());
+}
+
+#[test]
 fn an_overlap_test_decided_by_rounding_is_explained_and_nothing_else_is() {
     // Measured: at two pixels of `examples/parametric.sdf` at 800 x 600 the f32 and f64
     // marches of the default method reach an over-relaxed step whose safe spheres miss

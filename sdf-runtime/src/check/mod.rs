@@ -14,7 +14,10 @@
 //!   of the step (a rounding then decides between going on and stepping back). The reference
 //!   sees only samples, so it tests every forward step longer than the last safe radius, a
 //!   few more than the loop tests (secant and graze steps too).
-//! - **Depth** of a hit must be within the pixel's bound, never explained away. Both marches
+//! - **Depth** of a hit must be within the pixel's bound, explained only where the candidate
+//!   hit at one of the reference's grazes (within a footprint of a sample in the graze band)
+//!   and the reference passed it to hit a surface behind: the outcome of the graze was then
+//!   decided by a rounding, as above. Both marches
 //!   stop where the field reads below ε, after reading at least ε one step before (the
 //!   chapter's loop) or on either side of the surface (a refinement, which ends below ε in
 //!   absolute value); along the ray the field falls at the slope `s = |∇f · rd|`, so the two
@@ -60,6 +63,9 @@ const RAY_DIR_ERROR: f64 = 16.0 * ULP;
 /// rounding to be able to decide it: the f32 and f64 marches reach it by slightly different
 /// points (their ω are ratios of differences of distances).
 pub const OVERLAP_TIE: f64 = 1e-3;
+/// The clearances, in hit thresholds, at which a rounding can decide between stopping and
+/// passing.
+const GRAZE_BAND: std::ops::RangeInclusive<f64> = 0.5..=2.0;
 /// Angle tolerance of forward-mode gradient normals, which have no propagated bound.
 const GRADIENT_NORMAL_TOLERANCE: f64 = 1.0 / 1024.0;
 
@@ -71,6 +77,9 @@ struct Reference {
     /// The smallest distance read before the march ended, over the hit threshold where it was
     /// read (infinite when it ended at once).
     clearance: f64,
+    /// Where the march read a distance in the graze band ([`GRAZE_BAND`] thresholds): a
+    /// rounding may have stopped a nearly equal ray there.
+    grazes: Vec<f64>,
     /// Evaluations after marching (normals, colour, shadows, occlusion).
     shading_cost: u32,
     /// Some over-relaxed step was within [`OVERLAP_TIE`] of failing or passing its overlap
@@ -155,7 +164,7 @@ impl PixelCheck<'_, '_> {
         let ro = view.camera.position.as_dvec3();
         let rd = ray_dir(pixel_uv::<f64>(x, y, view.width, view.height), &view.camera);
         let reference = self.reference(ro, rd);
-        let grazing = reference.clearance >= 0.5 && reference.clearance <= 2.0;
+        let grazing = GRAZE_BAND.contains(&reference.clearance);
         let budget = reference.steps + 2 >= s.max_steps;
         let explained = if grazing {
             Some(Category::Grazing)
@@ -184,12 +193,25 @@ impl PixelCheck<'_, '_> {
             let diff = (got.ray.t as f64 - reference.t).abs();
             depth_err = diff / reference.t.max(eps);
             if diff > bound {
+                // A hit where the reference grazed (within a footprint of one of its graze
+                // samples) and went on to a surface behind: a rounding decided the graze.
+                let t = got.ray.t as f64;
+                let at_graze = reference
+                    .grazes
+                    .iter()
+                    .any(|&g| (t - g).abs() <= self.marching.threshold(g));
                 let what = format!(
-                    "depth {:.7} where the reference has {:.7}: off by {diff:.3e}, bound {bound:.3e} (slope {slope:.3})",
-                    got.ray.t, reference.t
+                    "depth {:.7} where the reference has {:.7}: off by {diff:.3e}, bound {bound:.3e} (slope {slope:.3}){}",
+                    got.ray.t,
+                    reference.t,
+                    if at_graze { ", at a graze" } else { "" }
                 );
-                let m = mismatch(Category::Unexplained, Fault::Depth, what);
-                return (Category::Unexplained, m, depth_err);
+                let category = if at_graze {
+                    Category::Grazing
+                } else {
+                    Category::Unexplained
+                };
+                return (category, mismatch(category, Fault::Depth, what), depth_err);
             }
         }
         if got.ray.steps.abs_diff(reference.steps) > 1 {
@@ -222,6 +244,7 @@ impl PixelCheck<'_, '_> {
         let view = self.view;
         let marching = self.marching;
         let mut clearance = f64::INFINITY;
+        let mut grazes = Vec::new();
         let refines = marching.settings.method.refines();
         let epsilon = marching.settings.epsilon as f64;
         let scale = marching.step_scale as f64;
@@ -235,10 +258,16 @@ impl PixelCheck<'_, '_> {
             &marching,
             |sample| {
                 let threshold = marching.threshold(sample.t);
-                if sample.d >= threshold {
-                    clearance = clearance.min(sample.d / threshold);
+                let ratio = if sample.d >= threshold {
+                    sample.d / threshold
                 } else if refines && sample.d.abs() >= epsilon {
-                    clearance = clearance.min(sample.d.abs() / epsilon);
+                    sample.d.abs() / epsilon
+                } else {
+                    f64::INFINITY
+                };
+                clearance = clearance.min(ratio);
+                if GRAZE_BAND.contains(&ratio) {
+                    grazes.push(sample.t);
                 }
                 if let Some(p) = previous.filter(|_| refines) {
                     let (step, radius) = (sample.t - p.t, p.d.abs() * scale);
@@ -266,6 +295,7 @@ impl PixelCheck<'_, '_> {
             t: ray.t,
             steps: ray.steps,
             clearance,
+            grazes,
             shading_cost: self.field.evaluations - marched,
             overlap_tie,
         }

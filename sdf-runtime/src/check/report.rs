@@ -9,7 +9,8 @@ use serde::Serialize;
 #[serde(rename_all = "snake_case")]
 pub enum Category {
     Agree,
-    /// Explained: the ray grazes a surface (clearance within [ε/2, 2ε]).
+    /// Explained: the ray grazes a surface (clearance within [ε/2, 2ε]), or the candidate hit
+    /// at a graze that the reference passed.
     Grazing,
     /// Explained: the reference ends within 2 steps of the budget.
     StepBudget,
