@@ -63,8 +63,8 @@ pub mod constants {
     /// `max(ε, min(CONE · θ · t, CONE_CAP ε))`, θ the angle one pixel spans: two pixels, but
     /// never more than 100 ε, so that far surfaces are still refined from near them. (Half a
     /// pixel, as first chosen, starts the refinement so late in large images that the saving
-    /// over the chapter's loop fell from 35% at 96 x 72 to 25% at 960 x 540; two pixels keep
-    /// 37% and 32% there, with no false hits; docs/ACCURACY.md.)
+    /// over the chapter's loop fell from 35% at 96 x 72 to 25% at 960 x 720; two pixels keep
+    /// it above 30%, with no false hits; docs/ACCURACY.md.)
     pub const CONE: f32 = 2.0;
     pub const CONE_CAP: f32 = 100.0;
     /// A graze is crossed in steps of at least this share of the footprint: half a pixel.
