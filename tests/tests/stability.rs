@@ -81,9 +81,9 @@ fn on_the_standard_set_the_default_method_needs_30_percent_fewer_evaluations_at_
         set.measure(settings, None).expect("renders")
     };
     let (chapter, default) = (measure(Method::Sphere), measure(Method::default()));
-    // Measured at the chapter's settings (ε = 0.001, 100 steps): 20.29 evaluations a pixel
-    // against 31.12 (34.8% fewer), worst-scene depth error p95 9.0e-5 against 1.5e-3, no
-    // false hits for either, 10 false misses against 1,411.
+    // Measured at the chapter's settings (ε = 0.001, 100 steps): 19.76 evaluations a pixel
+    // against 31.12 (36.5% fewer), worst-scene depth error p95 7.9e-5 against 1.5e-3, no
+    // false hits for either, no false misses against 1,412.
     let (cost, ratio) = (
         default.evaluations_mean,
         default.evaluations_mean / chapter.evaluations_mean,
