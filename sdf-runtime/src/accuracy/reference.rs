@@ -5,7 +5,9 @@
 //! A segment whose enclosure is positive holds no surface, and its lower end bounds how close
 //! the ray comes there (the *clearance*); the first segment, at the finest resolution, whose
 //! enclosure reaches zero holds the nearest root if the field changes sign across it
-//! (*certified*), or a graze it cannot resolve.
+//! (*certified*, and narrowed by bisection on point values), or a graze it cannot resolve:
+//! the hit, unless the field changes sign just behind it (within `GRAZE_WINDOW`
+//! resolutions), where a ray met the surface at a shallow angle.
 
 use glam::DVec3;
 use sdf_dsl::eval::{Evaluator, Interval};
@@ -73,15 +75,9 @@ pub fn truth(
     let mut spent = 0;
     // The first place the field came within the resolution of zero without changing sign.
     let mut graze: Option<f64> = None;
-    let grazed = |at: f64, clearance: f64| Truth {
-        hit: Some(at),
-        certified: false,
-        clearance,
-        exhausted: false,
-    };
     while let Some((a, b)) = stack.pop() {
-        if let Some(g) = graze.filter(|&g| a > g + GRAZE_WINDOW * tol * (1.0 + g)) {
-            return grazed(g, clearance);
+        if graze.is_some_and(|g| a > g + GRAZE_WINDOW * tol * (1.0 + g)) {
+            break;
         }
         spent += 1;
         if spent > BUDGET {
@@ -126,13 +122,10 @@ pub fn truth(
         stack.push((mid, b));
         stack.push((a, mid));
     }
-    match graze {
-        Some(g) => grazed(g, clearance),
-        None => Truth {
-            hit: None,
-            certified: false,
-            clearance,
-            exhausted: false,
-        },
+    Truth {
+        hit: graze,
+        certified: false,
+        clearance,
+        exhausted: false,
     }
 }
