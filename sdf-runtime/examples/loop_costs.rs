@@ -1,8 +1,9 @@
 //! Where the adaptive loop's GPU time goes: the generated kernel with one part of its loop
 //! taken out at a time, on the standard set at 1920 x 1080, each variant's median GPU ms and
 //! its ms per evaluation per pixel. One variant computes ω with one division instead of two
-//! and marches the same; the others change what the loop does (they are not correct
-//! marchers), so only their cost per evaluation compares.
+//! and marches the same; one computes ω from the two samples before the last, off the
+//! loop's critical path (a correct marcher, if a less adaptive one); the others change what
+//! the loop does (they are not correct marchers), so only their cost per evaluation compares.
 //!
 //! `cargo run --release -p sdf-runtime --example loop_costs [SCENE]` (on a real GPU; see
 //! docs/ACCURACY.md, "On the GPU", for an H100's numbers).
@@ -71,6 +72,27 @@ fn main() {
                 Method::Adaptive,
             ),
             (
+                "omega one step late",
+                without(
+                    a,
+                    &[
+                        (
+                            "    var accepted = false;",
+                            "    var accepted = false;\n    var accepted_before = false;\n    var t_b = 0.0;\n    var d_b = 0.0;",
+                        ),
+                        (
+                            "    while steps < frame.max_steps {\n        let d = field(ro + rd * t);",
+                            "    while steps < frame.max_steps {\n        let lagged = adaptive_omega(accepted_before, t_b, d_b, t_a, d_a);\n        let d = field(ro + rd * t);",
+                        ),
+                        (
+                            choose_omega,
+                            "omega = lagged;\n        accepted_before = accepted;\n        t_b = t_a;\n        d_b = d_a;",
+                        ),
+                    ],
+                ),
+                Method::Adaptive,
+            ),
+            (
                 "none of the three",
                 without(a, &[(choose_omega, "omega = 1.0;"), overlap, refine]),
                 Method::Adaptive,
@@ -93,7 +115,7 @@ fn main() {
         for (t, (label, _, _)) in timed.iter().zip(&variants) {
             let (median, evaluations) = (t.median_ms, t.evaluations_per_pixel());
             println!(
-                "{name:12} {label:18} {median:8.3} ms {evaluations:6.2} evaluations/pixel {:7.4} ms per evaluation/pixel",
+                "{name:12} {label:19} {median:8.3} ms {evaluations:6.2} evaluations/pixel {:7.4} ms per evaluation/pixel",
                 median / evaluations
             );
         }
