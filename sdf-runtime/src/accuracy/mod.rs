@@ -149,20 +149,21 @@ pub struct BenchPoint {
     pub pareto: bool,
 }
 
-/// Scenes to measure, each with its view (camera and light from the scene) and the reference
-/// truth of every pixel, computed once for any number of configurations.
+/// Scenes to measure, each with its name (for errors), its view (camera and light from the
+/// scene) and the reference truth of every pixel, computed once for any number of
+/// configurations.
 pub struct BenchSet {
-    scenes: Vec<(Program, View, Vec<reference::Truth>)>,
+    scenes: Vec<(String, Program, View, Vec<reference::Truth>)>,
 }
 
 impl BenchSet {
     pub fn new(scenes: &[(String, Scene, Program)], size: (u32, u32)) -> Result<BenchSet, String> {
         let scenes = scenes
             .iter()
-            .map(|(_, scene, program)| {
+            .map(|(name, scene, program)| {
                 let view = View::of_scene(scene, size.0, size.1);
-                let truths = references(program, &view).map_err(|e| e.to_string())?;
-                Ok((program.clone(), view, truths))
+                let truths = references(program, &view).map_err(|e| format!("{name}: {e}"))?;
+                Ok((name.clone(), program.clone(), view, truths))
             })
             .collect::<Result<_, String>>()?;
         Ok(BenchSet { scenes })
@@ -178,7 +179,7 @@ impl BenchSet {
         let (mut evaluations, mut pixels, mut worst) = (0.0, 0u64, 0.0f64);
         let (mut false_hits, mut false_misses, mut non_finite) = (0, 0, 0);
         let mut gpu_ms = gpu.map(|_| 0.0);
-        for (program, view, truths) in &self.scenes {
+        for (name, program, view, truths) in &self.scenes {
             let view = View {
                 settings,
                 ..view.clone()
@@ -187,13 +188,13 @@ impl BenchSet {
                 Some(gpu) => {
                     let frame = gpu
                         .render(program, &view)
-                        .map_err(|e: GpuError| e.to_string())?;
+                        .map_err(|e: GpuError| format!("{name}: {e}"))?;
                     if let Some(ms) = gpu_ms.as_mut() {
                         *ms += frame.timing.ms;
                     }
                     frame.render
                 }
-                None => march::render::<f32>(program, &view).map_err(|e| e.to_string())?,
+                None => march::render::<f32>(program, &view).map_err(|e| format!("{name}: {e}"))?,
             };
             let a = accuracy(program, &view, &render, truths);
             evaluations += a.evaluations.mean * a.pixels as f64;
