@@ -7,53 +7,7 @@ use glam::DVec3;
 use sdf_dsl::march::{self, View};
 use sdf_dsl::prelude::*;
 use sdf_runtime::accuracy::references;
-
-/// The nearest entry of the ray into a primitive, with the cosine of incidence.
-type Exact = Box<dyn Fn(DVec3, DVec3) -> Option<(f64, f64)>>;
-
-fn sphere(c: DVec3, r: f64) -> Exact {
-    Box::new(move |ro, rd| {
-        let oc = ro - c;
-        let b = oc.dot(rd);
-        let disc = b * b - (oc.length_squared() - r * r);
-        (disc >= 0.0).then(|| {
-            let t = -b - disc.sqrt();
-            (t, (oc + rd * t).normalize().dot(-rd))
-        })
-    })
-}
-
-fn cube(c: DVec3, half: f64) -> Exact {
-    Box::new(move |ro, rd| {
-        let (mut near, mut far, mut axis) = (f64::NEG_INFINITY, f64::INFINITY, 0);
-        for i in 0..3 {
-            let t1 = (c[i] - half - ro[i]) / rd[i];
-            let t2 = (c[i] + half - ro[i]) / rd[i];
-            if t1.min(t2) > near {
-                near = t1.min(t2);
-                axis = i;
-            }
-            far = far.min(t1.max(t2));
-        }
-        (near <= far && near > 0.0).then(|| (near, rd[axis].abs()))
-    })
-}
-
-/// The plane y = height.
-fn floor(height: f64) -> Exact {
-    Box::new(move |ro, rd| {
-        let t = (height - ro.y) / rd.y;
-        (t > 0.0).then(|| (t, rd.y.abs()))
-    })
-}
-
-/// The nearest root of a union of primitives the ray starts outside of.
-fn nearest(parts: &[Exact], ro: DVec3, rd: DVec3) -> Option<(f64, f64)> {
-    parts
-        .iter()
-        .filter_map(|p| p(ro, rd))
-        .min_by(|a, b| a.0.total_cmp(&b.0))
-}
+use sdf_tests::exact::{Exact, cube, floor, nearest, sphere};
 
 /// Checks every pixel of `view` of `source` against the exact intersections; returns how
 /// many pixels were compared as hits.
@@ -70,7 +24,7 @@ fn agrees(source: &str, parts: &[Exact], view: &View) -> usize {
             &view.camera,
         );
         assert!(!truth.exhausted, "{source} ({x}, {y}): budget exhausted");
-        match nearest(parts, ro, rd) {
+        match nearest(parts, ro, rd).map(|(t, n)| (t, n.dot(-rd))) {
             Some((t, cos)) if t < view.settings.max_dist as f64 && cos > 0.02 => {
                 let found = truth.hit.filter(|_| truth.certified);
                 let found = found.unwrap_or_else(|| {

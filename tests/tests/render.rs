@@ -2,6 +2,7 @@
 //! mirror: renders, traces, the cross-check (which must catch a wrong primitive), tiling and
 //! the failure paths.
 
+use glam::DVec3;
 use sdf_codegen::kernel::{KernelOptions, TraceRay, emit_kernel};
 use sdf_dsl::march::{
     self, Lighting, Method, NormalMethod, Outcome, Shading, Shadows, View, ViewError,
@@ -11,6 +12,7 @@ use sdf_runtime::check::cross_check;
 use sdf_runtime::gpu::{AdapterChoice, Gpu, GpuError};
 use sdf_tests::catalogue;
 use sdf_tests::conformance::gpu;
+use sdf_tests::exact;
 
 fn program(source: &str) -> Program {
     let scene = sdf_dsl::parse_scene(source).expect("parses");
@@ -269,40 +271,11 @@ fn failures_are_errors_not_panics() {
 #[test]
 fn gpu_depths_match_analytic_intersections() {
     let Some(gpu) = gpu() else { return };
-    type Exact = fn(glam::DVec3, glam::DVec3) -> Option<(f64, glam::DVec3)>;
-    let sphere: Exact = |ro, rd| {
-        let b = ro.dot(rd);
-        let disc = b * b - (ro.length_squared() - 1.0);
-        (disc >= 0.0).then(|| {
-            let t = -b - disc.sqrt();
-            (t, (ro + rd * t).normalize())
-        })
-    };
-    let cube: Exact = |ro, rd| {
-        let (mut near, mut far, mut axis) = (f64::NEG_INFINITY, f64::INFINITY, 0);
-        for i in 0..3 {
-            let (t1, t2) = ((-0.8 - ro[i]) / rd[i], (0.8 - ro[i]) / rd[i]);
-            if t1.min(t2) > near {
-                near = t1.min(t2);
-                axis = i;
-            }
-            far = far.min(t1.max(t2));
-        }
-        (near <= far && near > 0.0).then(|| {
-            let mut n = glam::DVec3::ZERO;
-            n[axis] = -rd[axis].signum();
-            (near, n)
-        })
-    };
-    let floor: Exact = |ro, rd| {
-        let t = (-0.5 - ro.y) / rd.y;
-        (t > 0.0).then_some((t, glam::DVec3::Y))
-    };
     let view = oblique(96, 72);
     for (source, exact) in [
-        ("sphere(1.0)", sphere),
-        ("box3(vec3(0.8, 0.8, 0.8))", cube),
-        ("plane(vec3(0.0, 1.0, 0.0), 0.5)", floor),
+        ("sphere(1.0)", exact::sphere(DVec3::ZERO, 1.0)),
+        ("box3(vec3(0.8, 0.8, 0.8))", exact::cube(DVec3::ZERO, 0.8)),
+        ("plane(vec3(0.0, 1.0, 0.0), 0.5)", exact::floor(-0.5)),
     ] {
         let p = program(source);
         let frame = gpu.render(&p, &view).expect("renders");

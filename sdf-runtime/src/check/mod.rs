@@ -4,30 +4,30 @@
 //! and the candidate (a GPU render, or the CPU in f32) must agree with it:
 //!
 //! - **Outcome** (hit, miss, limit) must be the same, unless the reference explains why two
-//!   nearly equal rays may end differently: the ray *grazes* a surface (the smallest distance
-//!   it read before ending, its clearance, lies within [ε/2, 2ε], ε the method's hit
-//!   threshold where it read it, so a rounding can decide between stopping and passing; for
-//!   the methods that refine, a distance read below the threshold counts against ε itself,
-//!   since a refinement that ends near ε decides between a hit and a graze), or
-//!   it runs out of steps (the reference's step count is within 2 of the budget), or an
+//!   nearly equal rays may end differently: the ray *grazes* a surface (the smallest
+//!   distance it read before ending, its clearance, lies within [ε/2, 2ε], ε the method's
+//!   hit threshold where it read it, so a rounding can decide between stopping and passing;
+//!   for the methods that refine, a distance read below the threshold counts against ε
+//!   itself, since a refinement that ends near ε decides between a hit and a graze), or it
+//!   runs out of steps (the reference's step count is within 2 of the budget), or an
 //!   over-relaxed step's two safe spheres overlap, or fail to, by less than [`OVERLAP_TIE`]
-//!   of the step (a rounding then decides between going on and stepping back). The reference
-//!   sees only samples, so it tests every forward step longer than the last safe radius, a
-//!   few more than the loop tests (secant and graze steps too).
-//! - **Depth** of a hit must be within the pixel's bound, explained only where the candidate
-//!   hit at one of the reference's grazes (within a footprint of a sample in the graze band)
-//!   and the reference passed it to hit a surface behind: the outcome of the graze was then
-//!   decided by a rounding, as above. Both marches
-//!   stop where the field reads below ε, after reading at least ε one step before (the
-//!   chapter's loop) or on either side of the surface (a refinement, which ends below ε in
-//!   absolute value); along the ray the field falls at the slope `s = |∇f · rd|`, so the two
-//!   stopping points are at most `(ε + 2δ) / s` apart (`(2ε + 2δ) / s` after a refinement),
-//!   where δ bounds the candidate's error in reading the field there: the error of
-//!   evaluating the Program in f32 under the WGSL accuracy rules (propagated instruction by
-//!   instruction by [`Bounded<WgslF32>`](sdf_dsl::eval::Bounded), fused
-//!   multiply-adds and flushed subnormals included), plus the field's change over the rounding
-//!   of the point (`|∇f|` times a few ULPs of `|p|`, and of `t` for the ray direction's own
-//!   rounding). The sum of the steps' roundings, `steps · ulp(t)`, is added to the bound.
+//!   of the step (a rounding then decides between going on and stepping back). The
+//!   reference sees only samples, so it tests every forward step longer than the last safe
+//!   radius, a few more than the loop tests (secant and graze steps too).
+//! - **Depth** of a hit must be within the pixel's bound, explained only where the
+//!   candidate hit at one of the reference's grazes (within a footprint of a sample in the
+//!   graze band) and the reference passed it to hit a surface behind: the outcome of the
+//!   graze was then decided by a rounding, as above. Both marches stop where the field
+//!   reads below ε, after reading at least ε one step before (the chapter's loop) or on
+//!   either side of the surface (a refinement, which ends below ε in absolute value); along
+//!   the ray the field falls at the slope `s = |∇f · rd|`, so the two stopping points are
+//!   at most `(ε + 2δ) / s` apart (`(2ε + 2δ) / s` after a refinement), where δ bounds the
+//!   candidate's error in reading the field there: the error of evaluating the Program in
+//!   f32 under the WGSL accuracy rules (propagated instruction by instruction by
+//!   [`Bounded<WgslF32>`](sdf_dsl::eval::Bounded), fused multiply-adds and flushed
+//!   subnormals included), plus the field's change over the rounding of the point (`|∇f|`
+//!   times a few ULPs of `|p|`, and of `t` for the ray direction's own rounding). The sum
+//!   of the steps' roundings, `steps · ulp(t)`, is added to the bound.
 //! - **Steps** may differ by one (the last comparison with ε may fall either way); more is
 //!   explained only as above.
 //! - **Normals** of shaded hits are compared with the same formula evaluated in f64 at the
