@@ -23,7 +23,7 @@ pub mod shape;
 pub mod span;
 pub mod syntax;
 
-pub use num::{Num, V2, V3, param, vec2, vec3};
+pub use num::{Num, ParamError, ParamRange, V2, V3, param, param_in, vec2, vec3};
 pub use program::{Program, lower};
 pub use scene::{__private, Camera, EmbeddedScene, ParamValues, Scene};
 pub use shape::Shape;
@@ -33,7 +33,7 @@ pub use syntax::{ParseError, parse_embedded, parse_scene};
 /// Everything needed to write scenes with the builder API and evaluate them.
 pub mod prelude {
     pub use crate::eval::{Dual, Interval, Tape};
-    pub use crate::num::{Num, V2, V3, param, vec2, vec3};
+    pub use crate::num::{Num, ParamRange, V2, V3, param, param_in, vec2, vec3};
     pub use crate::program::{Program, lower};
     pub use crate::scene::{Camera, Scene};
     pub use crate::shape::*;

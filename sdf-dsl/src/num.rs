@@ -26,10 +26,12 @@ pub struct NumNode {
 #[derive(Clone, Debug, PartialEq)]
 pub enum NumOp {
     Const(f32),
-    /// A runtime parameter: a uniform of the generated shader, settable without recompiling.
+    /// A runtime parameter: a uniform of the generated shader, settable without recompiling
+    /// to any value in `range` (the analyses hold over the whole range).
     Param {
         name: Arc<str>,
         default: f32,
+        range: ParamRange,
     },
     Neg,
     Add,
@@ -93,6 +95,19 @@ impl Num {
     pub fn constant_at(value: f32, span: Span) -> Num {
         Num(Arc::new(NumNode {
             op: NumOp::Const(value),
+            args: Vec::new(),
+            span,
+        }))
+    }
+
+    /// A parameter leaf written at `span` (the parser's constructor; see [`param_in`]).
+    pub fn param_at(name: &str, default: f32, range: ParamRange, span: Span) -> Num {
+        Num(Arc::new(NumNode {
+            op: NumOp::Param {
+                name: name.into(),
+                default,
+                range,
+            },
             args: Vec::new(),
             span,
         }))
@@ -197,17 +212,77 @@ impl std::fmt::Debug for Num {
     }
 }
 
-/// Declares a runtime parameter with a default value.
+/// The values a runtime parameter may take, both ends included.
+///
+/// Every proof the compiler makes about a scene (exactness, Lipschitz bounds, bounding boxes,
+/// argument checks such as "the radius is positive") holds for every value in the ranges of
+/// the parameters it reads, so a value outside its range is refused wherever it enters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParamRange {
+    pub min: f32,
+    pub max: f32,
+}
+
+impl ParamRange {
+    pub fn new(min: f32, max: f32) -> ParamRange {
+        ParamRange { min, max }
+    }
+
+    /// The range of a parameter declared without one: from half to twice its default
+    /// (`param(0.8)` ranges over 0.4..1.6, `param(-2.0)` over -4..-1), and -1..1 for a
+    /// default of zero. It keeps the default's sign, so a positive default stays a valid
+    /// radius over the whole range.
+    pub fn around(default: f32) -> ParamRange {
+        if default == 0.0 {
+            return ParamRange::new(-1.0, 1.0);
+        }
+        let (a, b) = (default * 0.5, default * 2.0);
+        ParamRange::new(a.min(b), a.max(b))
+    }
+
+    pub fn contains(&self, value: f32) -> bool {
+        self.min <= value && value <= self.max
+    }
+
+    /// Whether the range is well formed: finite ends, `min <= max`.
+    pub fn is_valid(&self) -> bool {
+        self.min.is_finite() && self.max.is_finite() && self.min <= self.max
+    }
+}
+
+/// A parameter value outside its declared range (or not finite).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("parameter `{name}` must be within {range}, got {value}")]
+pub struct ParamError {
+    pub name: String,
+    pub value: f32,
+    pub range: ParamRange,
+}
+
+impl std::fmt::Display for ParamRange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}..{}", self.min, self.max)
+    }
+}
+
+impl From<std::ops::RangeInclusive<f32>> for ParamRange {
+    fn from(r: std::ops::RangeInclusive<f32>) -> ParamRange {
+        ParamRange::new(*r.start(), *r.end())
+    }
+}
+
+/// Declares a runtime parameter with a default value; it may take any value in
+/// [`ParamRange::around`] the default.
 #[track_caller]
 pub fn param(name: &str, default: f32) -> Num {
-    Num(Arc::new(NumNode {
-        op: NumOp::Param {
-            name: name.into(),
-            default,
-        },
-        args: Vec::new(),
-        span: Span::caller(),
-    }))
+    param_in(name, default, ParamRange::around(default))
+}
+
+/// Declares a runtime parameter with a default value and the range of values it may take
+/// (`param_in("r", 0.8, 0.1..=2.0)`).
+#[track_caller]
+pub fn param_in(name: &str, default: f32, range: impl Into<ParamRange>) -> Num {
+    Num::param_at(name, default, range.into(), Span::caller())
 }
 
 impl From<f32> for Num {

@@ -287,6 +287,8 @@ pub enum ViewError {
     Camera(String),
     #[error("{0}")]
     Settings(String),
+    #[error(transparent)]
+    Param(#[from] crate::num::ParamError),
 }
 
 /// What to render and how.
@@ -371,6 +373,14 @@ impl View {
                 "the light direction must be finite and non-zero".into(),
             ));
         }
+        Ok(())
+    }
+
+    /// [`View::validate`], and the parameter values against `program`'s ranges (outside
+    /// them the step scale and the bounds the marcher relies on are not proven).
+    pub fn validate_for(&self, program: &crate::Program) -> Result<(), ViewError> {
+        self.validate()?;
+        program.check_param_values(&self.params)?;
         Ok(())
     }
 

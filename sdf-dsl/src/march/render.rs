@@ -76,7 +76,7 @@ pub fn render_with_progress<F: Float>(
     view: &View,
     row_done: &(dyn Fn() + Sync),
 ) -> Result<Render<F>, ViewError> {
-    view.validate()?;
+    view.validate_for(program)?;
     let tapes = Tapes::new(program);
     let marching = Marching::new(program, view);
     let (w, h) = (view.width, view.height);
@@ -129,7 +129,7 @@ pub fn trace_pixel<F: Float>(
     x: u32,
     y: u32,
 ) -> Result<Trace<F>, ViewError> {
-    view.validate()?;
+    view.validate_for(program)?;
     if x >= view.width || y >= view.height {
         return Err(ViewError::Settings(format!(
             "pixel ({x}, {y}) is outside the {} x {} image",

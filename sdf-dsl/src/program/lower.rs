@@ -15,7 +15,7 @@ use super::analysis::{Aabb, Exactness, ShapeInfo, hull_all, intersect_all};
 use super::builder::FoldError;
 use super::expr::{Cx, E};
 use super::{Id, Inst, Outputs, Param, Program};
-use crate::num::{Num, NumOp, V2, V3};
+use crate::num::{Num, NumOp, ParamRange, V2, V3};
 use crate::shape::{Shape, ShapeOp};
 use crate::span::Span;
 
@@ -108,7 +108,7 @@ enum Rule {
 struct Lowerer<'c> {
     cx: &'c Cx,
     nums: HashMap<usize, Id>,
-    params: HashMap<String, (u32, f32)>,
+    params: HashMap<String, (u32, f32, ParamRange)>,
     memo: HashMap<(usize, Id), Lowered>,
     infos: Vec<(Id, ShapeInfo)>,
 }
@@ -167,7 +167,11 @@ impl<'c> Lowerer<'c> {
                     }
                     self.cx.c(*c)
                 }
-                NumOp::Param { name, default } => self.param(name, *default, node.span)?,
+                NumOp::Param {
+                    name,
+                    default,
+                    range,
+                } => self.param(name, *default, *range, node.span)?,
                 NumOp::Neg => -a(0),
                 NumOp::Add => a(0) + a(1),
                 NumOp::Sub => a(0) - a(1),
@@ -186,7 +190,13 @@ impl<'c> Lowerer<'c> {
         Ok(self.e(self.nums[&n.key()]))
     }
 
-    fn param(&mut self, name: &str, default: f32, span: Span) -> Result<E<'c>, LowerError> {
+    fn param(
+        &mut self,
+        name: &str,
+        default: f32,
+        range: ParamRange,
+        span: Span,
+    ) -> Result<E<'c>, LowerError> {
         if !is_identifier(name) {
             return Err(error(
                 LowerErrorKind::Param,
@@ -201,13 +211,31 @@ impl<'c> Lowerer<'c> {
                 format!("the default of parameter `{name}` is not finite ({default})"),
             ));
         }
+        if !range.is_valid() {
+            return Err(error(
+                LowerErrorKind::Param,
+                span,
+                format!(
+                    "the range of parameter `{name}` must have finite ends, the first no larger than the second, got {range}"
+                ),
+            ));
+        }
+        if !range.contains(default) {
+            return Err(error(
+                LowerErrorKind::Param,
+                span,
+                format!("the default of parameter `{name}` ({default}) is outside its range {range}"),
+            ));
+        }
         let index = match self.params.get(name) {
-            Some(&(index, d)) if d == default => index,
-            Some(&(_, d)) => {
+            Some(&(index, d, r)) if d == default && r == range => index,
+            Some(&(_, d, r)) => {
                 return Err(error(
                     LowerErrorKind::Param,
                     span,
-                    format!("parameter `{name}` is declared with defaults {d} and {default}"),
+                    format!(
+                        "parameter `{name}` is declared twice: with default {d} and range {r}, and with default {default} and range {range}"
+                    ),
                 ));
             }
             None => {
@@ -216,9 +244,10 @@ impl<'c> Lowerer<'c> {
                 b.params.push(Param {
                     name: name.to_string(),
                     default,
+                    range,
                 });
                 drop(b);
-                self.params.insert(name.to_string(), (index, default));
+                self.params.insert(name.to_string(), (index, default, range));
                 index
             }
         };

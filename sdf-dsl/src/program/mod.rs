@@ -181,6 +181,22 @@ pub struct Param {
     /// The name as written in the scene (an identifier).
     pub name: String,
     pub default: f32,
+    /// The values it may take; every analysis of the Program holds over it.
+    pub range: crate::num::ParamRange,
+}
+
+impl Param {
+    /// Whether `value` may be given to this parameter: finite and within its range.
+    pub fn check(&self, value: f32) -> Result<(), crate::num::ParamError> {
+        if self.range.contains(value) {
+            return Ok(());
+        }
+        Err(crate::num::ParamError {
+            name: self.name.clone(),
+            value,
+            range: self.range,
+        })
+    }
 }
 
 /// The outputs of a Program.
@@ -224,6 +240,23 @@ impl Program {
     }
     pub fn params(&self) -> &[Param] {
         &self.params
+    }
+
+    /// Checks parameter values given in [`Program::params`] order (missing ones take their
+    /// defaults): each must lie in its parameter's range, where the analyses hold. There may
+    /// not be more values than parameters.
+    pub fn check_param_values(&self, values: &[f32]) -> Result<(), crate::num::ParamError> {
+        if values.len() > self.params.len() {
+            return Err(crate::num::ParamError {
+                name: format!("#{}", self.params.len()),
+                value: values[self.params.len()],
+                range: crate::num::ParamRange::new(f32::NAN, f32::NAN),
+            });
+        }
+        self.params
+            .iter()
+            .zip(values)
+            .try_for_each(|(p, &v)| p.check(v))
     }
     pub fn outputs(&self) -> Outputs {
         self.outputs

@@ -13,7 +13,7 @@ use syn::{Ident, Token};
 
 use super::Failed;
 use super::error::{ParseError, span_of};
-use crate::num::{Num, NumOp, V2, V3};
+use crate::num::{Num, NumOp, ParamRange, V2, V3};
 use crate::scene::{Camera, Scene};
 use crate::shape::{Axis, Shape, ShapeOp};
 use crate::span::Span;
@@ -1011,14 +1011,7 @@ impl Args {
 }
 
 fn param_num(name: &str, default: f32, span: Span) -> Num {
-    Num::new(
-        NumOp::Param {
-            name: name.into(),
-            default,
-        },
-        Vec::new(),
-        span,
-    )
+    Num::param_at(name, default, ParamRange::around(default), span)
 }
 
 /// "; did you mean `x`?" for the closest known name within two edits.

@@ -14,7 +14,7 @@ const RESOLUTION: f64 = 1e-8;
 
 /// The reference truth for every pixel of `view`.
 pub fn references(program: &Program, view: &View) -> Result<Vec<Truth>, ViewError> {
-    view.validate()?;
+    view.validate_for(program)?;
     let tape = Tape::distance(program);
     let (w, h) = (view.width, view.height);
     let end = view.settings.max_dist as f64;

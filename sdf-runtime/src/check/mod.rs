@@ -95,7 +95,7 @@ pub fn cross_check(
     candidate: &Render<f32>,
     adapter: &str,
 ) -> Result<Report, ViewError> {
-    view.validate()?;
+    view.validate_for(program)?;
     if (candidate.width, candidate.height) != (view.width, view.height) {
         return Err(ViewError::Settings(format!(
             "the render is {} x {}, the view {} x {}",

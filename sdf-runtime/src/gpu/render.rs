@@ -71,7 +71,7 @@ pub struct Renderer<'g> {
 impl Gpu {
     /// Renders `view` of `program` on this GPU.
     pub fn render(&self, program: &Program, view: &View) -> Result<GpuRender, GpuError> {
-        view.validate()?;
+        view.validate_for(program)?;
         self.renderer(program, &view.lighting, view.settings.method)?
             .render(view)
     }
@@ -120,7 +120,7 @@ impl Gpu {
         view: &View,
         ray: TraceRay,
     ) -> Result<Trace<f32>, GpuError> {
-        view.validate()?;
+        view.validate_for(program)?;
         let origin = match ray {
             TraceRay::Pixel(x, y) if x >= view.width || y >= view.height => {
                 return Err(GpuError::View(sdf_dsl::march::ViewError::Settings(
@@ -307,6 +307,7 @@ impl Renderer<'_> {
         view.validate()?;
         let marching = match &self.compiled {
             Some((lighting, method, program)) => {
+                view.validate_for(program)?;
                 if *lighting != view.lighting || *method != view.settings.method {
                     return Err(GpuError::View(ViewError::Settings(format!(
                         "this renderer was compiled for {lighting:?} and the {} method, the view asks for {:?} and {}",

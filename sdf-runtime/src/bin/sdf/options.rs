@@ -174,7 +174,7 @@ impl Common {
             height: self.height,
             params: param_values(program, &self.params)?,
         };
-        view.validate()?;
+        view.validate_for(program)?;
         Ok(view)
     }
 
