@@ -7,6 +7,7 @@
 use std::ops::{Add, Div, Mul, Neg, Sub};
 use std::sync::Arc;
 
+use crate::eval::{Interval, Lane};
 use crate::span::Span;
 
 /// A scalar of a scene: a constant, a runtime parameter, or arithmetic on them.
@@ -55,27 +56,41 @@ impl NumOp {
         }
     }
 
-    /// Applies the operation to constants. `+ - * /` round in f32, as the GPU does; the
-    /// transcendental functions are computed in f64 and rounded once. A non-finite result is
-    /// kept (and reported with its span when the scene is lowered).
-    pub fn fold(&self, args: &[f32]) -> f32 {
-        let a = args.first().copied().unwrap_or(0.0);
-        let b = args.get(1).copied().unwrap_or(0.0);
-        match self {
-            NumOp::Const(c) => *c,
-            NumOp::Param { default, .. } => *default,
-            NumOp::Neg => -a,
-            NumOp::Add => a + b,
-            NumOp::Sub => a - b,
-            NumOp::Mul => a * b,
-            NumOp::Div => a / b,
-            NumOp::Sqrt => (a as f64).sqrt() as f32,
-            NumOp::Sin => (a as f64).sin() as f32,
-            NumOp::Cos => (a as f64).cos() as f32,
-            NumOp::Abs => a.abs(),
-            NumOp::Min => a.min(b),
-            NumOp::Max => a.max(b),
+    /// Applies the operation to operand values with the evaluators' own semantics (it runs
+    /// `eval::apply` on the matching instruction), so folding `sin(2.0)` here and evaluating
+    /// `sin(param(2.0))` in a Program take the same arithmetic: f32 rounding, the guarded
+    /// square root, range-reduced sine and cosine. Over [`Interval`]s it bounds the value for
+    /// every operand value. A non-finite f32 result is kept (and reported with its span when
+    /// the scene is lowered).
+    pub fn apply<T: Lane>(&self, args: &[T]) -> T {
+        use crate::program::{Binary, Id, Inst, Unary};
+        let (a, b) = (Id(0), Id(1));
+        let inst = match self {
+            NumOp::Const(c) => return T::from_f32(*c),
+            NumOp::Param { default, .. } => return T::from_f32(*default),
+            NumOp::Neg => Inst::Unary(Unary::Neg, a),
+            NumOp::Sqrt => Inst::Unary(Unary::Sqrt, a),
+            NumOp::Sin => Inst::Unary(Unary::Sin, a),
+            NumOp::Cos => Inst::Unary(Unary::Cos, a),
+            NumOp::Abs => Inst::Unary(Unary::Abs, a),
+            NumOp::Add => Inst::Binary(Binary::Add, a, b),
+            NumOp::Sub => Inst::Binary(Binary::Sub, a, b),
+            NumOp::Mul => Inst::Binary(Binary::Mul, a, b),
+            NumOp::Div => Inst::Binary(Binary::Div, a, b),
+            NumOp::Min => Inst::Binary(Binary::Min, a, b),
+            NumOp::Max => Inst::Binary(Binary::Max, a, b),
+        };
+        let operand = |id: Id| [args[id.index()]; 3];
+        let origin = [T::from_f32(0.0); 3];
+        match crate::eval::apply(inst, 1, 1, operand, |_| T::truth(false), &origin, &[]) {
+            crate::eval::Value::Num(lanes) => lanes[0],
+            crate::eval::Value::Bool(_) => unreachable!("no NumOp is a comparison"),
         }
+    }
+
+    /// [`NumOp::apply`] in f32, the arithmetic of the GPU.
+    pub fn fold(&self, args: &[f32]) -> f32 {
+        self.apply(args)
     }
 }
 
@@ -137,6 +152,49 @@ impl Num {
     /// Whether the number depends on a runtime parameter.
     pub fn is_const(&self) -> bool {
         self.as_const().is_some()
+    }
+
+    /// The value with every parameter at its default, in f32 (as the GPU computes it).
+    pub fn default_value(&self) -> f32 {
+        self.evaluate(|default, _| default)
+    }
+
+    /// An interval holding the value for every choice of parameter values in their ranges:
+    /// what the analyses of a scene (argument checks, Lipschitz bounds, boxes) reason with.
+    /// A constant's interval is the one point.
+    pub fn range(&self) -> Interval {
+        self.evaluate(|_, range| Interval::new(range.min as f64, range.max as f64))
+    }
+
+    /// Evaluates the tree on a lane, each parameter given by `leaf(default, range)`
+    /// (iteratively: parameter arithmetic built in a loop can be deep; shared subtrees are
+    /// evaluated once).
+    fn evaluate<T: Lane>(&self, leaf: impl Fn(f32, ParamRange) -> T) -> T {
+        if let Some(c) = self.as_const() {
+            return T::from_f32(c);
+        }
+        let mut values: rustc_hash::FxHashMap<usize, T> = Default::default();
+        let mut stack = vec![(self, false)];
+        while let Some((m, ready)) = stack.pop() {
+            if values.contains_key(&m.key()) {
+                continue;
+            }
+            let node = m.node();
+            if !ready && !node.args.is_empty() {
+                stack.push((m, true));
+                stack.extend(node.args.iter().rev().map(|a| (a, false)));
+                continue;
+            }
+            let value = match &node.op {
+                NumOp::Param { default, range, .. } => leaf(*default, *range),
+                op => {
+                    let args: Vec<T> = node.args.iter().map(|a| values[&a.key()]).collect();
+                    op.apply(&args)
+                }
+            };
+            values.insert(m.key(), value);
+        }
+        values[&self.key()]
     }
 
     /// The same number, reported at another place (used by the parser, which knows better).

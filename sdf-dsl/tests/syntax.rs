@@ -102,13 +102,14 @@ fn degenerate_numbers_are_errors_at_their_text() {
     expect("sphere(0.0 / 0.0)", 1, 8, "not finite");
     expect("sphere(1.0).scale(1e30 * 1e30)", 1, 19, "not finite");
     expect("sphere(1e39)", 1, 8, "out of the range of f32");
-    expect("sphere(sqrt(-1.0))", 1, 8, "not finite");
+    // The square root is the evaluators' guarded one, as on the GPU: sqrt(max(x, 0)).
+    expect("sphere(sqrt(-1.0))", 1, 8, "must be positive, got 0");
     expect("let r = param(0.0 / 0.0);\nsphere(1.0)", 1, 9, "not finite");
     expect(
         "let r = param(-2.0);\nsphere(r)",
         2,
         8,
-        "must be positive, got -2 (by default)",
+        "must be positive for every value of its parameters, but reaches -4 (`r` in -4..-1)",
     );
     expect(
         "plane(vec3(0.0, 0.0, 0.0), 1.0)",

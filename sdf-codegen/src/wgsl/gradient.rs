@@ -13,8 +13,7 @@ use super::{Printer, literal, wgsl_type};
 
 const ZERO: &str = "vec3<f32>(0.0)";
 
-/// Below this, the derivative of a square root (or length) is taken as zero, as `Dual` does.
-const TINY: f32 = 1e-30;
+use sdf_dsl::program::TINY;
 
 /// The statements of `sdf_grad` and the expression it returns.
 pub(crate) fn statements(printer: &mut Printer, root: Id) -> (Vec<Stmt>, String) {

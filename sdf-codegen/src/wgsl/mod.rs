@@ -57,6 +57,8 @@ pub struct UniformField {
     /// Byte offset in the uniform buffer (every field is an f32).
     pub offset: u32,
     pub default: f32,
+    /// The values it may take (the analyses behind the shader hold over this range).
+    pub range: sdf_dsl::ParamRange,
 }
 
 /// The layout of the parameter uniform struct.
@@ -206,8 +208,8 @@ fn header(
             for f in &u.fields {
                 writeln!(
                     h,
-                    "//   offset {:>3}: {}: f32 (parameter `{}`, default {:?})",
-                    f.offset, f.wgsl_name, f.param, f.default
+                    "//   offset {:>3}: {}: f32 (parameter `{}`, default {:?}, range {})",
+                    f.offset, f.wgsl_name, f.param, f.default, f.range
                 )
                 .unwrap();
             }
@@ -236,6 +238,7 @@ fn uniform_layout(program: &Program, roots: &[Id], options: &WgslOptions) -> Opt
             wgsl_name: name,
             offset: 4 * slot as u32,
             default: param.default,
+            range: param.range,
         });
     }
     let size = (4 * fields.len() as u32).div_ceil(16) * 16;

@@ -8,8 +8,7 @@ use glam::{DVec3, Vec3};
 
 use crate::eval::Real;
 
-/// Below this squared length a vector is treated as zero (the kernel uses the same constant).
-pub const TINY: f32 = 1e-30;
+pub use crate::program::TINY;
 
 /// f32 or f64, with the vector type glam gives it.
 pub trait Float:

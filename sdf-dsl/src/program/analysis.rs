@@ -1,8 +1,14 @@
 //! What the compiler knows about each shape node: how exact its distance is, a Lipschitz
 //! bound, an axis-aligned bounding box, and its mirror symmetries.
 //!
-//! The facts are computed bottom-up during lowering from the rules below; arguments that are
-//! runtime parameters are taken at their defaults. Each rule says why it holds.
+//! The facts are computed bottom-up during lowering from the rules below. An argument that
+//! reads runtime parameters is taken as the interval of every value it can have with each
+//! parameter anywhere in its declared range (`Num::range`, outward-rounded interval
+//! arithmetic), and each rule uses the end of that interval that makes it weakest: the largest
+//! radius for a box, the largest |k| for a twist, the smallest period for a repetition's
+//! cell. So every fact holds for every parameter value the Program accepts, and values
+//! outside the ranges are refused where they enter (`Program::check_param_values`). Each rule
+//! says why it holds.
 //!
 //! **Exactness.** `Exact` is the Euclidean distance to the surface; `Bound` never exceeds it
 //! in magnitude (safe for sphere tracing); `NotBound` may. A field whose zero set is the

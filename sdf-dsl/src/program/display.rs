@@ -14,7 +14,7 @@ use super::{Inst, Program};
 impl fmt::Display for Program {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for p in self.params() {
-            writeln!(f, "param {} = {:?}", p.name, p.default)?;
+            writeln!(f, "param {} = {:?} in {}", p.name, p.default, p.range)?;
         }
         for id in self.ids() {
             write!(f, "{id} = ")?;

@@ -10,8 +10,7 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 use super::builder::{Builder, FoldError};
 use super::{Binary, Id, Inst, Ty, Unary};
 
-/// Below this magnitude a runtime divisor is replaced by it (a normal f32).
-pub(crate) const TINY: f32 = 1e-30;
+use super::TINY;
 
 pub(crate) struct Cx {
     pub(crate) builder: RefCell<Builder>,

@@ -15,6 +15,7 @@ use super::analysis::{Aabb, Exactness, ShapeInfo, hull_all, intersect_all};
 use super::builder::FoldError;
 use super::expr::{Cx, E};
 use super::{Id, Inst, Outputs, Param, Program};
+use crate::eval::Interval;
 use crate::num::{Num, NumOp, ParamRange, V2, V3};
 use crate::shape::{Shape, ShapeOp};
 use crate::span::Span;
@@ -224,7 +225,9 @@ impl<'c> Lowerer<'c> {
             return Err(error(
                 LowerErrorKind::Param,
                 span,
-                format!("the default of parameter `{name}` ({default}) is outside its range {range}"),
+                format!(
+                    "the default of parameter `{name}` ({default}) is outside its range {range}"
+                ),
             ));
         }
         let index = match self.params.get(name) {
@@ -247,40 +250,35 @@ impl<'c> Lowerer<'c> {
                     range,
                 });
                 drop(b);
-                self.params.insert(name.to_string(), (index, default, range));
+                self.params
+                    .insert(name.to_string(), (index, default, range));
                 index
             }
         };
         Ok(self.cx.push(Inst::Param(index)))
     }
 
-    /// Lowers an argument and checks its value (at parameter defaults) against `rule`.
+    /// Lowers an argument and checks it against `rule` for every value of the parameters it
+    /// reads (their ranges), returning the interval of values it can take: the analyses use
+    /// that interval, so what they prove holds wherever the parameters may be set.
     fn arg(
         &mut self,
         n: &Num,
         rule: Rule,
         what: &str,
         op: &ShapeOp,
-    ) -> Result<(E<'c>, f64), LowerError> {
+    ) -> Result<(E<'c>, Interval), LowerError> {
         let e = self.num(n)?;
-        let v = default_value(n);
+        let v = n.range();
         let bad = match rule {
             Rule::Any => None,
-            Rule::Positive if v.is_nan() || v <= 0.0 => Some("positive"),
-            Rule::NonNegative if v.is_nan() || v < 0.0 => Some("zero or positive"),
+            Rule::Positive if v.lo.is_nan() || v.lo <= 0.0 => Some("positive"),
+            Rule::NonNegative if v.lo.is_nan() || v.lo < 0.0 => Some("zero or positive"),
             _ => None,
         };
         if let Some(must) = bad {
-            let shown = if n.is_const() {
-                format!("{v}")
-            } else {
-                format!("{v} (by default)")
-            };
-            return Err(error(
-                LowerErrorKind::OutOfRange,
-                n.span(),
-                format!("the {what} of `{}` must be {must}, got {shown}", op.name()),
-            ));
+            let message = format!("the {what} of `{}` must be {must}", op.name());
+            return Err(out_of_range(n, message, v.lo));
         }
         Ok((e, v))
     }
@@ -291,34 +289,44 @@ impl<'c> Lowerer<'c> {
         rule: Rule,
         what: &str,
         op: &ShapeOp,
-    ) -> Result<(E<'c>, [f64; 2]), LowerError> {
+    ) -> Result<(E<'c>, [Interval; 2]), LowerError> {
         let (x, vx) = self.arg(&v.x, rule, what, op)?;
         let (y, vy) = self.arg(&v.y, rule, what, op)?;
         Ok((self.cx.vec2(x, y), [vx, vy]))
     }
 
+    /// A vector argument and the box of values it can take.
     fn arg3(
         &mut self,
         v: &V3,
         rule: Rule,
         what: &str,
         op: &ShapeOp,
-    ) -> Result<(E<'c>, DVec3), LowerError> {
+    ) -> Result<(E<'c>, Aabb), LowerError> {
         let (x, vx) = self.arg(&v.x, rule, what, op)?;
         let (y, vy) = self.arg(&v.y, rule, what, op)?;
         let (z, vz) = self.arg(&v.z, rule, what, op)?;
-        Ok((self.cx.vec3(x, y, z), DVec3::new(vx, vy, vz)))
+        let range = Aabb::new(
+            DVec3::new(vx.lo, vy.lo, vz.lo),
+            DVec3::new(vx.hi, vy.hi, vz.hi),
+        );
+        Ok((self.cx.vec3(x, y, z), range))
     }
 
-    /// A vector argument that must not be zero (a rotation axis, a plane normal).
+    /// A vector argument that must not be zero (a rotation axis, a plane normal) for any
+    /// value of its parameters.
     fn direction(&mut self, v: &V3, what: &str, op: &ShapeOp) -> Result<E<'c>, LowerError> {
-        let (e, value) = self.arg3(v, Rule::Any, what, op)?;
-        if value.length() == 0.0 {
-            return Err(error(
-                LowerErrorKind::OutOfRange,
-                v.span(),
-                format!("the {what} of `{}` is zero", op.name()),
-            ));
+        let (e, range) = self.arg3(v, Rule::Any, what, op)?;
+        if range.contains(DVec3::ZERO) {
+            let message = if v.as_const().is_some() {
+                format!("the {what} of `{}` is zero", op.name())
+            } else {
+                format!(
+                    "the {what} of `{}` can be zero for some values of its parameters in their ranges",
+                    op.name()
+                )
+            };
+            return Err(error(LowerErrorKind::OutOfRange, v.span(), message));
         }
         Ok(e)
     }
@@ -551,7 +559,11 @@ impl<'c> Lowerer<'c> {
                 let (dist, color, aabb) = match op {
                     SmoothUnion { .. } => {
                         let (dist, color) = smooth_min(k, a, b, c(0), c(1));
-                        (dist, color, hull_all(boxes()).map(|b| b.expand(kv / 4.0)))
+                        (
+                            dist,
+                            color,
+                            hull_all(boxes()).map(|b| b.expand(kv.hi / 4.0)),
+                        )
                     }
                     SmoothIntersect { .. } => {
                         let (dist, color) = smooth_min(k, -a, -b, c(0), c(1));
@@ -569,34 +581,65 @@ impl<'c> Lowerer<'c> {
                 )
             }
             Translate { v } => {
-                let off = v_default(v);
+                // The box moves by every offset the parameters allow: a Minkowski sum.
+                let off = range3(v);
                 let mut info = child.expect("one child");
-                info.aabb = info.aabb.map(|b| b.map_corners(|q| q + off));
+                info.aabb = info.aabb.map(|b| {
+                    if b.is_empty() {
+                        b
+                    } else {
+                        Aabb::new(b.min + off.min, b.max + off.max)
+                    }
+                });
                 for i in 0..3 {
-                    info.symmetric[i] &= off[i] == 0.0;
+                    info.symmetric[i] &= off.min[i] == 0.0 && off.max[i] == 0.0;
                 }
                 unary(d(0), info)
             }
             Rotate { axis, angle } => {
-                let k = v_default(axis).normalize();
-                let a = default_value(angle);
                 let mut info = child.expect("one child");
-                let rot = glam::DQuat::from_axis_angle(k, a);
-                info.aabb = info.aabb.map(|b| b.map_corners(|q| rot * q));
                 let unit = [DVec3::X, DVec3::Y, DVec3::Z];
-                info.symmetric = [0, 1, 2].map(|i| info.symmetric[i] && (k == unit[i] || a == 0.0));
+                match (axis.as_const(), angle.as_const()) {
+                    (Some(k), Some(a)) => {
+                        let k = k.as_dvec3().normalize();
+                        let rot = glam::DQuat::from_axis_angle(k, a as f64);
+                        info.aabb = info.aabb.map(|b| b.map_corners(|q| rot * q));
+                        info.symmetric =
+                            [0, 1, 2].map(|i| info.symmetric[i] && (k == unit[i] || a == 0.0));
+                    }
+                    (k, _) => {
+                        // Some rotation of a range: the box holds the ball through the
+                        // farthest corner, which holds every rotation about the origin.
+                        info.aabb = info.aabb.map(|b| {
+                            if b.is_empty() {
+                                return b;
+                            }
+                            let r = b.corners().iter().map(|c| c.length()).fold(0.0, f64::max);
+                            Aabb::symmetric(DVec3::splat(r))
+                        });
+                        let k = k.map(|k| k.as_dvec3().normalize());
+                        info.symmetric = [0, 1, 2].map(|i| info.symmetric[i] && k == Some(unit[i]));
+                    }
+                }
                 unary(d(0), info)
             }
             Scale { s: f } => {
                 let (f, fv) = self.arg(f, Rule::Positive, "factor", op)?;
                 let mut info = child.expect("one child");
-                info.aabb = info.aabb.map(|b| b.map_corners(|q| q * fv));
+                // Every coordinate of a corner scales monotonically: the two ends bound it.
+                info.aabb = info.aabb.map(|b| {
+                    b.map_corners(|q| q * fv.lo)
+                        .hull(b.map_corners(|q| q * fv.hi))
+                });
                 unary(d(0) * f, info)
             }
             Scale3 { v } => {
                 let (f, fv) = self.arg3(v, Rule::Positive, "factors", op)?;
                 let mut info = child.expect("one child");
-                info.aabb = info.aabb.map(|b| b.map_corners(|q| q * fv));
+                info.aabb = info.aabb.map(|b| {
+                    b.map_corners(|q| q * fv.min)
+                        .hull(b.map_corners(|q| q * fv.max))
+                });
                 info.exactness = info.exactness.max(Exactness::Bound);
                 unary(d(0) * f.min_comp(), info.settle())
             }
@@ -619,13 +662,16 @@ impl<'c> Lowerer<'c> {
                 unary(d(0), info.settle())
             }
             Repeat { period } | RepeatLimited { period, .. } => {
-                let c = v_default(period);
+                let c = range3(period);
                 let mut info = child.expect("one child");
+                // The shape must fit the smallest cell the period can give.
                 let fits = (0..3).all(|i| {
-                    c[i] == 0.0
+                    (c.min[i] == 0.0 && c.max[i] == 0.0)
                         || (info.symmetric[i]
+                            && c.min[i] > 0.0
                             && info.aabb.is_some_and(|b| {
-                                b.is_empty() || (b.max[i] <= c[i] / 2.0 && b.min[i] >= -c[i] / 2.0)
+                                b.is_empty()
+                                    || (b.max[i] <= c.min[i] / 2.0 && b.min[i] >= -c.min[i] / 2.0)
                             }))
                 });
                 if !fits {
@@ -634,10 +680,10 @@ impl<'c> Lowerer<'c> {
                 }
                 info.aabb = match op {
                     RepeatLimited { count, .. } => {
-                        let n = v_default(count);
-                        info.aabb.map(|b| Aabb::new(b.min - c * n, b.max + c * n))
+                        let reach = magnitudes(c) * magnitudes(range3(count));
+                        info.aabb.map(|b| Aabb::new(b.min - reach, b.max + reach))
                     }
-                    _ if c == DVec3::ZERO => info.aabb,
+                    _ if c.min == DVec3::ZERO && c.max == DVec3::ZERO => info.aabb,
                     _ => None,
                 };
                 unary(d(0), info)
@@ -646,6 +692,7 @@ impl<'c> Lowerer<'c> {
                 let (h, hv) = self.arg3(v, Rule::NonNegative, "extent", op)?;
                 let q = p.abs() - h;
                 let mut info = child.expect("one child");
+                let hv = hv.max;
                 info.aabb = info.aabb.map(|b| Aabb::new(b.min - hv, b.max + hv));
                 let symmetric = (0..3).all(|i| hv[i] == 0.0 || info.symmetric[i]);
                 if !symmetric {
@@ -657,17 +704,18 @@ impl<'c> Lowerer<'c> {
             Round { r } => {
                 let (r, rv) = self.arg(r, Rule::NonNegative, "radius", op)?;
                 let mut info = child.expect("one child");
-                info.aabb = info.aabb.map(|b| b.expand(rv));
+                info.aabb = info.aabb.map(|b| b.expand(rv.hi));
                 unary(d(0) - r, info)
             }
             Onion { t } => {
                 let (t, tv) = self.arg(t, Rule::Positive, "thickness", op)?;
                 let mut info = child.expect("one child");
-                info.aabb = info.aabb.map(|b| b.expand(tv));
+                info.aabb = info.aabb.map(|b| b.expand(tv.hi));
                 unary(d(0).abs() - t, info)
             }
             Twist { k } | Bend { k } => {
-                let kv = default_value(k);
+                // The factor grows with |k|: the largest rate the range allows bounds it.
+                let kv = magnitude(k.range());
                 let twist = matches!(op, Twist { .. });
                 let mut info = child.expect("one child");
                 let Some(b) = info.aabb else {
@@ -706,8 +754,9 @@ impl<'c> Lowerer<'c> {
                 let (f, fv) = self.arg(freq, Rule::Any, "frequency", op)?;
                 let g = a * (f * p.x()).sin() * (f * p.y()).sin() * (f * p.z()).sin();
                 let mut info = child.expect("one child");
-                info.aabb = info.aabb.map(|b| b.expand(av.abs()));
-                info.lipschitz += (av * fv).abs();
+                let (av, fv) = (magnitude(av), magnitude(fv));
+                info.aabb = info.aabb.map(|b| b.expand(av));
+                info.lipschitz += av * fv;
                 if av * fv != 0.0 {
                     info.exactness = info.exactness.max(Exactness::Bound);
                     info.symmetric = [false; 3];
@@ -716,12 +765,16 @@ impl<'c> Lowerer<'c> {
             }
             Color { rgb } => {
                 let (color, cv) = self.arg3(rgb, Rule::NonNegative, "colour", op)?;
-                if cv.max_element() > 1.0 {
-                    return Err(error(
-                        LowerErrorKind::OutOfRange,
-                        rgb.span(),
-                        format!("colour components must be in 0..1, got {cv}"),
-                    ));
+                if cv.max.max_element() > 1.0 {
+                    let message = if rgb.as_const().is_some() {
+                        format!("colour components must be in 0..1, got {}", cv.max)
+                    } else {
+                        format!(
+                            "colour components must be in 0..1 for every value of their parameters, but reach {}",
+                            cv.max.max_element()
+                        )
+                    };
+                    return Err(error(LowerErrorKind::OutOfRange, rgb.span(), message));
                 }
                 lowered(d(0), color, child.expect("one child"))
             }
@@ -750,6 +803,7 @@ impl<'c> Lowerer<'c> {
             ),
             Sphere { r } => {
                 let (r, rv) = self.arg(r, Pos, "radius", op)?;
+                let rv = rv.hi;
                 (
                     p.length() - r,
                     ShapeInfo::primitive(Exact, Some(sym(DVec3::splat(rv))), ALL),
@@ -757,6 +811,7 @@ impl<'c> Lowerer<'c> {
             }
             Box3 { half } => {
                 let (b, bv) = self.arg3(half, NonNeg, "half-extents", op)?;
+                let bv = bv.max;
                 let q = p.abs() - b;
                 let d = q.max(0.0).length() + q.max_comp().min(0.0);
                 (d, ShapeInfo::primitive(Exact, Some(sym(bv)), ALL))
@@ -764,22 +819,26 @@ impl<'c> Lowerer<'c> {
             RoundBox { half, r } => {
                 let (b, bv) = self.arg3(half, NonNeg, "half-extents", op)?;
                 let (r, rv) = self.arg(r, NonNeg, "radius", op)?;
-                if rv > bv.min_element() {
+                // Over the parameters' ranges: the largest radius against the smallest extent.
+                let (rv, bv) = (rv.hi, bv);
+                if rv > bv.min.min_element() {
                     return Err(error(
                         LowerErrorKind::OutOfRange,
                         s.span(),
                         format!(
                             "the rounding radius {rv} of `round_box` exceeds its smallest half-extent {}",
-                            bv.min_element()
+                            bv.min.min_element()
                         ),
                     ));
                 }
+                let bv = bv.max;
                 let q = p.abs() - b + r;
                 let d = q.max(0.0).length() + q.max_comp().min(0.0) - r;
                 (d, ShapeInfo::primitive(Exact, Some(sym(bv)), ALL))
             }
             BoxFrame { half, e } => {
                 let (b, bv) = self.arg3(half, NonNeg, "half-extents", op)?;
+                let bv = bv.max;
                 let (e, _) = self.arg(e, Pos, "edge thickness", op)?;
                 let p = p.abs() - b;
                 let q = (p + e).abs() - e;
@@ -791,7 +850,9 @@ impl<'c> Lowerer<'c> {
             }
             Torus { major, minor } => {
                 let (ra, rav) = self.arg(major, NonNeg, "major radius", op)?;
+                let rav = rav.hi;
                 let (rb, rbv) = self.arg(minor, Pos, "minor radius", op)?;
+                let rbv = rbv.hi;
                 let q = cx.vec2(p.xz().length() - ra, p.y());
                 let b = DVec3::new(rav + rbv, rbv, rav + rbv);
                 (
@@ -806,7 +867,9 @@ impl<'c> Lowerer<'c> {
             } => {
                 let (a, _) = self.arg(angle, Pos, "angle", op)?;
                 let (ra, rav) = self.arg(major, NonNeg, "major radius", op)?;
+                let rav = rav.hi;
                 let (rb, rbv) = self.arg(minor, Pos, "minor radius", op)?;
+                let rbv = rbv.hi;
                 let (sx, sy) = (a.sin(), a.cos());
                 let px = p.x().abs();
                 let q = cx.vec3(px, p.y(), p.z());
@@ -831,8 +894,11 @@ impl<'c> Lowerer<'c> {
                 minor,
             } => {
                 let (le, lev) = self.arg(half_len, NonNeg, "half-length", op)?;
+                let lev = lev.hi;
                 let (r1, r1v) = self.arg(major, NonNeg, "major radius", op)?;
+                let r1v = r1v.hi;
                 let (r2, r2v) = self.arg(minor, Pos, "minor radius", op)?;
+                let r2v = r2v.hi;
                 let q = cx.vec3(p.x(), (p.y().abs() - le).max(0.0), p.z());
                 let d = cx.vec2(q.xy().length() - r1, q.z()).length() - r2;
                 let b = DVec3::new(r1v + r2v, lev + r1v + r2v, r2v);
@@ -840,7 +906,9 @@ impl<'c> Lowerer<'c> {
             }
             Cylinder { r, half_h } => {
                 let (r, rv) = self.arg(r, Pos, "radius", op)?;
+                let rv = rv.hi;
                 let (h, hv) = self.arg(half_h, Pos, "half-height", op)?;
+                let hv = hv.hi;
                 let d = cx.vec2(p.xz().length(), p.y()).abs() - cx.vec2(r, h);
                 let dist = d.max_comp().min(0.0) + d.max(0.0).length();
                 (
@@ -854,14 +922,13 @@ impl<'c> Lowerer<'c> {
             }
             Cone { angle, h } => {
                 let (a, av) = self.arg(angle, Pos, "angle", op)?;
+                let av = av.hi;
                 if av >= FRAC_PI_2 {
-                    return Err(error(
-                        LowerErrorKind::OutOfRange,
-                        angle.span(),
-                        format!("the angle of `cone` must be below pi/2, got {av}"),
-                    ));
+                    let message = "the angle of `cone` must be below pi/2".to_string();
+                    return Err(out_of_range(angle, message, av));
                 }
                 let (h, hv) = self.arg(h, Pos, "height", op)?;
+                let hv = hv.hi;
                 let q = cx.vec2(h * (a.sin() / a.cos()), -h);
                 let w = cx.vec2(p.xz().length(), p.y());
                 let aa = w - q * (w.dot(q) / q.dot2()).clamp(0.0, 1.0);
@@ -882,8 +949,11 @@ impl<'c> Lowerer<'c> {
                 r_top,
             } => {
                 let (h, hv) = self.arg(half_h, Pos, "half-height", op)?;
+                let hv = hv.hi;
                 let (r1, r1v) = self.arg(r_bottom, NonNeg, "bottom radius", op)?;
+                let r1v = r1v.hi;
                 let (r2, r2v) = self.arg(r_top, NonNeg, "top radius", op)?;
+                let r2v = r2v.hi;
                 let q = cx.vec2(p.xz().length(), p.y());
                 let k1 = cx.vec2(r2, h);
                 let k2 = cx.vec2(r2 - r1, 2.0 * h);
@@ -903,15 +973,23 @@ impl<'c> Lowerer<'c> {
                 let (r1, r1v) = self.arg(r_bottom, NonNeg, "bottom radius", op)?;
                 let (r2, r2v) = self.arg(r_top, NonNeg, "top radius", op)?;
                 let (h, hv) = self.arg(h, Pos, "height", op)?;
-                if (r1v - r2v).abs() >= hv {
-                    return Err(error(
-                        LowerErrorKind::OutOfRange,
-                        s.span(),
+                // The widest gap between the radii against the smallest height.
+                let gap = (r1v.hi - r2v.lo).max(r2v.hi - r1v.lo);
+                if gap >= hv.lo {
+                    let message = if [r1v, r2v, hv].iter().all(|v| v.lo == v.hi) {
                         format!(
-                            "`round_cone` needs |r_bottom - r_top| < h, got |{r1v} - {r2v}| >= {hv}"
-                        ),
-                    ));
+                            "`round_cone` needs |r_bottom - r_top| < h, got |{} - {}| >= {}",
+                            r1v.lo, r2v.lo, hv.lo
+                        )
+                    } else {
+                        format!(
+                            "`round_cone` needs |r_bottom - r_top| < h for every value of its parameters, but the gap reaches {gap} and h falls to {}",
+                            hv.lo
+                        )
+                    };
+                    return Err(error(LowerErrorKind::OutOfRange, s.span(), message));
                 }
+                let (r1v, r2v, hv) = (r1v.hi, r2v.hi, hv.hi);
                 let b = (r1 - r2) / h;
                 let a = (1.0 - b * b).sqrt();
                 let q = cx.vec2(p.xz().length(), p.y());
@@ -932,6 +1010,7 @@ impl<'c> Lowerer<'c> {
             }
             HexPrism { size } => {
                 let (h, hv) = self.arg2(size, Pos, "size", op)?;
+                let hv = hv.map(|v| v.hi);
                 let (kx, ky, kz) = (-0.866_025_4_f32, 0.5_f32, 0.577_350_27_f32);
                 let p = p.abs();
                 let kxy = cx.vec2(cx.c(kx), cx.c(ky));
@@ -946,6 +1025,7 @@ impl<'c> Lowerer<'c> {
             }
             TriPrism { size } => {
                 let (h, hv) = self.arg2(size, Pos, "size", op)?;
+                let hv = hv.map(|v| v.hi);
                 let q = p.abs();
                 let d = (q.z() - h.y())
                     .max((q.x() * 0.866_025_f32 + p.y() * 0.5).max(-p.y()) - h.x() * 0.5);
@@ -961,19 +1041,21 @@ impl<'c> Lowerer<'c> {
                 let (r, rv) = self.arg(r, Pos, "radius", op)?;
                 let (pa, ba) = (p - a, b - a);
                 // A zero-length capsule is a sphere: the guard keeps h at 0 there.
-                let h = (pa.dot(ba) / ba.dot2().max(1e-30)).clamp(0.0, 1.0);
+                let h = (pa.dot(ba) / ba.dot2().max(super::TINY)).clamp(0.0, 1.0);
                 let d = (pa - ba * h).length() - r;
-                let bx = Aabb::new(av.min(bv), av.max(bv)).expand(rv);
+                let bx = av.hull(bv).expand(rv.hi);
                 (d, ShapeInfo::primitive(Exact, Some(bx), [false; 3]))
             }
             Ellipsoid { radii } => {
                 let (r, rv) = self.arg3(radii, Pos, "radii", op)?;
+                let rv = rv.max;
                 // (|p / r| - 1) min(r): 1-Lipschitz, hence a bound (see the analysis notes).
                 let d = ((p / r).length() - 1.0) * r.min_comp();
                 (d, ShapeInfo::primitive(Bound, Some(sym(rv)), ALL))
             }
             Octahedron { s: size } => {
                 let (sz, sv) = self.arg(size, Pos, "size", op)?;
+                let sv = sv.hi;
                 let p = p.abs();
                 let m = p.x() + p.y() + p.z() - sz;
                 let tail = |q: E<'c>| {
@@ -997,6 +1079,7 @@ impl<'c> Lowerer<'c> {
             }
             Pyramid { h } => {
                 let (h, hv) = self.arg(h, Pos, "height", op)?;
+                let hv = hv.hi;
                 let m2 = h * h + 0.25;
                 let (ax, az) = (p.x().abs(), p.z().abs());
                 let swap = az.gt(ax);
@@ -1078,33 +1161,55 @@ fn is_identifier(name: &str) -> bool {
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
-/// The value of a number with every parameter at its default (iteratively), in f64.
-pub(crate) fn default_value(n: &Num) -> f64 {
-    if let Some(c) = n.as_const() {
-        return c as f64;
-    }
-    let mut values: HashMap<usize, f32> = HashMap::default();
-    let mut stack = vec![(n, false)];
-    while let Some((m, ready)) = stack.pop() {
-        if values.contains_key(&m.key()) {
-            continue;
-        }
-        let node = m.node();
-        if !ready && !node.args.is_empty() {
-            stack.push((m, true));
-            stack.extend(node.args.iter().rev().map(|a| (a, false)));
-            continue;
-        }
-        let args: Vec<f32> = node.args.iter().map(|a| values[&a.key()]).collect();
-        values.insert(m.key(), node.op.fold(&args));
-    }
-    values[&n.key()] as f64
+/// The error for an argument `n` whose value can be `reached` and breaks `message`'s rule:
+/// the value itself for a constant, else the parameters that reach it and their ranges.
+fn out_of_range(n: &Num, message: String, reached: f64) -> LowerError {
+    let message = if n.is_const() {
+        format!("{message}, got {reached}")
+    } else {
+        let params: Vec<String> = params_read(n)
+            .iter()
+            .map(|(name, range)| format!("`{name}` in {range}"))
+            .collect();
+        format!(
+            "{message} for every value of its parameters, but reaches {reached} ({})",
+            params.join(", ")
+        )
+    };
+    error(LowerErrorKind::OutOfRange, n.span(), message)
 }
 
-fn v_default(v: &V3) -> DVec3 {
-    DVec3::new(
-        default_value(&v.x),
-        default_value(&v.y),
-        default_value(&v.z),
-    )
+/// The parameters a number reads, in the order first met (iteratively).
+fn params_read(n: &Num) -> Vec<(std::sync::Arc<str>, ParamRange)> {
+    let mut found: Vec<(std::sync::Arc<str>, ParamRange)> = Vec::new();
+    let mut seen: HashMap<usize, ()> = HashMap::default();
+    let mut stack = vec![n];
+    while let Some(m) = stack.pop() {
+        if seen.insert(m.key(), ()).is_some() {
+            continue;
+        }
+        if let NumOp::Param { name, range, .. } = &m.node().op
+            && !found.iter().any(|(n, _)| n == name)
+        {
+            found.push((name.clone(), *range));
+        }
+        stack.extend(m.node().args.iter().rev());
+    }
+    found
+}
+
+/// The box of values a vector can take with its parameters in their ranges.
+fn range3(v: &V3) -> Aabb {
+    let [x, y, z] = v.components().map(Num::range);
+    Aabb::new(DVec3::new(x.lo, y.lo, z.lo), DVec3::new(x.hi, y.hi, z.hi))
+}
+
+/// The largest magnitude in an interval.
+fn magnitude(v: Interval) -> f64 {
+    v.lo.abs().max(v.hi.abs())
+}
+
+/// The largest magnitude of each component of a box of vectors.
+fn magnitudes(b: Aabb) -> DVec3 {
+    b.min.abs().max(b.max.abs())
 }

@@ -20,6 +20,12 @@ pub use lower::{LowerError, LowerErrorKind, lower};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Id(pub(crate) u32);
 
+/// The one small magnitude every backend guards with: a runtime divisor below it becomes it,
+/// a vector whose squared length is below it is treated as zero, and the derivative of a
+/// square root or length is taken as zero there (`Dual`, `sdf_grad`, the kernel). A normal
+/// f32, so it survives every backend's flush-to-zero.
+pub const TINY: f32 = 1e-30;
+
 impl Id {
     pub fn index(self) -> usize {
         self.0 as usize
