@@ -570,3 +570,60 @@ macro_rules! vec_ops {
 }
 vec_ops!(V2);
 vec_ops!(V3);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval::Tape;
+    use crate::shape::plane;
+
+    /// The distance of `plane(+Y, h)` at the origin is `h` exactly (0 * n + h).
+    fn offset_of_plane(h: Num, params: &[f32]) -> f32 {
+        let program = crate::lower(&plane(vec3(0.0, 1.0, 0.0), h)).expect("lowers");
+        Tape::distance(&program)
+            .evaluator_with::<f32>(params)
+            .distance(glam::Vec3::ZERO)
+    }
+
+    #[test]
+    fn folding_takes_the_arithmetic_of_evaluation() {
+        let values = [-1e6f32, -12345.678, -3.0, -0.5, 0.0, 1e-3, 0.7, 2.0, 3.14159, 1e4, 1e6];
+        type Op = fn(Num) -> Num;
+        let ops: [(&str, Op); 4] = [
+            ("sin", Num::sin),
+            ("cos", Num::cos),
+            ("sqrt", Num::sqrt),
+            ("abs", Num::abs),
+        ];
+        for x in values {
+            for (name, op) in ops {
+                let folded = op(Num::constant(x)).as_const().expect("a constant folds");
+                let x_param = param_in("x", x, x..=x);
+                let evaluated = offset_of_plane(op(x_param), &[x]);
+                assert_eq!(
+                    folded.to_bits(),
+                    evaluated.to_bits(),
+                    "{name}({x}): folded {folded}, evaluated {evaluated}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_range_bounds_every_value_of_its_parameters() {
+        let r = param_in("r", 1.0, 0.5..=2.0);
+        let v = (r.clone() * 2.0 - 0.5).range();
+        assert!(v.lo <= 0.5 && v.hi >= 3.5, "{v:?}");
+        assert!(v.lo > 0.49 && v.hi < 3.51, "{v:?}");
+        assert_eq!(Num::constant(3.0).range(), Interval::point(3.0));
+        assert_eq!((r * 2.0).default_value(), 2.0);
+    }
+
+    #[test]
+    fn the_default_range_keeps_the_sign_of_the_default() {
+        assert_eq!(ParamRange::around(0.8), ParamRange::new(0.4, 1.6));
+        assert_eq!(ParamRange::around(-2.0), ParamRange::new(-4.0, -1.0));
+        assert_eq!(ParamRange::around(0.0), ParamRange::new(-1.0, 1.0));
+        assert!(!ParamRange::new(1.0, 0.0).is_valid());
+    }
+}
