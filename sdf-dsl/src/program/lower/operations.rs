@@ -1,0 +1,443 @@
+//! The operations: where each child of a combination or transform is evaluated (on the way
+//! down) and how the children's distances, colours and facts combine (on the way up).
+
+use glam::DVec3;
+
+use super::super::Id;
+use super::super::analysis::{Aabb, Exactness, ShapeInfo};
+use super::super::analysis::{hull_all, intersect_all};
+use super::super::expr::{Cx, E};
+use super::{
+    LowerError, LowerErrorKind, Lowered, Lowerer, Rule, error, magnitude, magnitudes, range3,
+};
+use crate::shape::{Shape, ShapeOp};
+
+impl<'c> Lowerer<'c> {
+    /// Where each child of a non-leaf shape is evaluated.
+    pub(super) fn child_points(&mut self, s: &Shape, p: Id) -> Result<Vec<Id>, LowerError> {
+        let cx = self.cx;
+        let op = s.op();
+        let n = s.children().len();
+        let p = self.e(p);
+        let one = |q: E<'c>| -> Result<Vec<Id>, LowerError> {
+            if n == 1 {
+                Ok(vec![q.id])
+            } else {
+                Err(Self::malformed(s, "one shape"))
+            }
+        };
+        use ShapeOp::*;
+        match op {
+            Union | Intersect if n >= 1 => Ok(vec![p.id; n]),
+            Subtract
+            | Xor
+            | SmoothUnion { .. }
+            | SmoothIntersect { .. }
+            | SmoothSubtract { .. } => {
+                if n == 2 {
+                    Ok(vec![p.id; 2])
+                } else {
+                    Err(Self::malformed(s, "two shapes"))
+                }
+            }
+            Translate { v } => {
+                let (v, _) = self.arg3(v, Rule::Any, "offset", op)?;
+                one(p - v)
+            }
+            Rotate { axis, angle } => {
+                let k = self.direction(axis, "axis", op)?;
+                let (a, _) = self.arg(angle, Rule::Any, "angle", op)?;
+                one(rotate_inverse(cx, p, k, a))
+            }
+            Scale { s: f } => {
+                let (f, _) = self.arg(f, Rule::Positive, "factor", op)?;
+                one(p / f)
+            }
+            Scale3 { v } => {
+                let (v, _) = self.arg3(v, Rule::Positive, "factors", op)?;
+                one(p / v)
+            }
+            Mirror { axis } => {
+                let c = [0, 1, 2].map(|i| {
+                    if i == axis.index() {
+                        p.comp(i).abs()
+                    } else {
+                        p.comp(i)
+                    }
+                });
+                one(cx.vec3(c[0], c[1], c[2]))
+            }
+            Repeat { period } => {
+                let (c, _) = self.arg3(period, Rule::NonNegative, "period", op)?;
+                let q = [0, 1, 2].map(|i| {
+                    let (pi, ci) = (p.comp(i), c.comp(i));
+                    if ci.as_const() == Some(0.0) {
+                        pi
+                    } else {
+                        pi - ci * (pi / ci).round()
+                    }
+                });
+                one(cx.vec3(q[0], q[1], q[2]))
+            }
+            RepeatLimited { period, count } => {
+                let (c, _) = self.arg3(period, Rule::NonNegative, "period", op)?;
+                let (l, _) = self.arg3(count, Rule::NonNegative, "count", op)?;
+                let q = [0, 1, 2].map(|i| {
+                    let (pi, ci, li) = (p.comp(i), c.comp(i), l.comp(i));
+                    if ci.as_const() == Some(0.0) {
+                        pi
+                    } else {
+                        pi - ci * (pi / ci).round().clamp(-li, li)
+                    }
+                });
+                one(cx.vec3(q[0], q[1], q[2]))
+            }
+            Elongate { v } => {
+                let (h, _) = self.arg3(v, Rule::NonNegative, "extent", op)?;
+                let q = p.abs() - h;
+                one(p.sign() * q.max(0.0))
+            }
+            Round { .. } | Onion { .. } | Displace { .. } | Color { .. } => one(p),
+            Twist { k } => {
+                let (k, _) = self.arg(k, Rule::Any, "rate", op)?;
+                let a = k * p.y();
+                let (c, sn) = (a.cos(), a.sin());
+                one(cx.vec3(c * p.x() - sn * p.z(), p.y(), sn * p.x() + c * p.z()))
+            }
+            Bend { k } => {
+                let (k, _) = self.arg(k, Rule::Any, "rate", op)?;
+                let a = k * p.x();
+                let (c, sn) = (a.cos(), a.sin());
+                one(cx.vec3(c * p.x() - sn * p.y(), sn * p.x() + c * p.y(), p.z()))
+            }
+            _ => Err(Self::malformed(s, "no shapes")),
+        }
+    }
+
+    /// Combines the lowered children of a non-leaf shape.
+    pub(super) fn combine(
+        &mut self,
+        s: &Shape,
+        p: Id,
+        kids: &[Lowered],
+    ) -> Result<Lowered, LowerError> {
+        let cx = self.cx;
+        let op = s.op();
+        let p = self.e(p);
+        let infos: Vec<ShapeInfo> = kids.iter().map(|k| k.info.clone()).collect();
+        let boxes = || infos.iter().map(|i| i.aabb);
+        let d = |i: usize| cx.e(kids[i].dist);
+        let c = |i: usize| cx.e(kids[i].color);
+        let lowered = |dist: E<'c>, color: E<'c>, info: ShapeInfo| Lowered {
+            dist: dist.id,
+            color: color.id,
+            info,
+        };
+        use ShapeOp::*;
+        let child = kids.first().map(|k| k.info.clone());
+        let unary = |dist: E<'c>, info: ShapeInfo| lowered(dist, c(0), info);
+        Ok(match op {
+            Union | Intersect => {
+                let union = matches!(op, Union);
+                let (mut dist, mut color) = (d(0), c(0));
+                for i in 1..kids.len() {
+                    // The nearer (union) or farther (intersection) operand gives its colour;
+                    // ties keep the earlier one.
+                    let take = if union { d(i).lt(dist) } else { dist.lt(d(i)) };
+                    color = cx.select(take, c(i), color);
+                    dist = if union {
+                        dist.min(d(i))
+                    } else {
+                        dist.max(d(i))
+                    };
+                }
+                let aabb = if union {
+                    hull_all(boxes())
+                } else {
+                    intersect_all(boxes())
+                };
+                lowered(
+                    dist,
+                    color,
+                    ShapeInfo::combine(&infos, Exactness::Bound, aabb),
+                )
+            }
+            Subtract => {
+                let nb = -d(1);
+                let color = cx.select(d(0).lt(nb), c(1), c(0));
+                lowered(
+                    d(0).max(nb),
+                    color,
+                    ShapeInfo::combine(&infos, Exactness::Bound, infos[0].aabb),
+                )
+            }
+            Xor => {
+                let near = d(1).lt(d(0));
+                let dist = d(0).min(d(1)).max(-(d(0).max(d(1))));
+                let info = ShapeInfo::combine(&infos, Exactness::Bound, hull_all(boxes()));
+                lowered(dist, cx.select(near, c(1), c(0)), info)
+            }
+            SmoothUnion { k } | SmoothIntersect { k } | SmoothSubtract { k } => {
+                let (k, kv) = self.arg(k, Rule::Positive, "blend radius", op)?;
+                let (a, b) = (d(0), d(1));
+                let (dist, color, aabb) = match op {
+                    SmoothUnion { .. } => {
+                        let (dist, color) = smooth_min(k, a, b, c(0), c(1));
+                        (
+                            dist,
+                            color,
+                            hull_all(boxes()).map(|b| b.expand(kv.hi / 4.0)),
+                        )
+                    }
+                    SmoothIntersect { .. } => {
+                        let (dist, color) = smooth_min(k, -a, -b, c(0), c(1));
+                        (-dist, color, intersect_all(boxes()))
+                    }
+                    _ => {
+                        let (dist, color) = smooth_min(k, -a, b, c(0), c(1));
+                        (-dist, color, infos[0].aabb)
+                    }
+                };
+                lowered(
+                    dist,
+                    color,
+                    ShapeInfo::combine(&infos, Exactness::Bound, aabb),
+                )
+            }
+            Translate { v } => {
+                // The box moves by every offset the parameters allow: a Minkowski sum.
+                let off = range3(v);
+                let mut info = child.expect("one child");
+                info.aabb = info.aabb.map(|b| {
+                    if b.is_empty() {
+                        b
+                    } else {
+                        Aabb::new(b.min + off.min, b.max + off.max)
+                    }
+                });
+                for i in 0..3 {
+                    info.symmetric[i] &= off.min[i] == 0.0 && off.max[i] == 0.0;
+                }
+                unary(d(0), info)
+            }
+            Rotate { axis, angle } => {
+                let mut info = child.expect("one child");
+                let unit = [DVec3::X, DVec3::Y, DVec3::Z];
+                match (axis.as_const(), angle.as_const()) {
+                    (Some(k), Some(a)) => {
+                        let k = k.as_dvec3().normalize();
+                        let rot = glam::DQuat::from_axis_angle(k, a as f64);
+                        info.aabb = info.aabb.map(|b| b.map_corners(|q| rot * q));
+                        info.symmetric =
+                            [0, 1, 2].map(|i| info.symmetric[i] && (k == unit[i] || a == 0.0));
+                    }
+                    (k, _) => {
+                        // Some rotation of a range: the box holds the ball through the
+                        // farthest corner, which holds every rotation about the origin.
+                        info.aabb = info.aabb.map(|b| {
+                            if b.is_empty() {
+                                return b;
+                            }
+                            let r = b.corners().iter().map(|c| c.length()).fold(0.0, f64::max);
+                            Aabb::symmetric(DVec3::splat(r))
+                        });
+                        let k = k.map(|k| k.as_dvec3().normalize());
+                        info.symmetric = [0, 1, 2].map(|i| info.symmetric[i] && k == Some(unit[i]));
+                    }
+                }
+                unary(d(0), info)
+            }
+            Scale { s: f } => {
+                let (f, fv) = self.arg(f, Rule::Positive, "factor", op)?;
+                let mut info = child.expect("one child");
+                // Every coordinate of a corner scales monotonically: the two ends bound it.
+                info.aabb = info.aabb.map(|b| {
+                    b.map_corners(|q| q * fv.lo)
+                        .hull(b.map_corners(|q| q * fv.hi))
+                });
+                unary(d(0) * f, info)
+            }
+            Scale3 { v } => {
+                let (f, fv) = self.arg3(v, Rule::Positive, "factors", op)?;
+                let mut info = child.expect("one child");
+                info.aabb = info.aabb.map(|b| {
+                    b.map_corners(|q| q * fv.min)
+                        .hull(b.map_corners(|q| q * fv.max))
+                });
+                info.exactness = info.exactness.max(Exactness::Bound);
+                unary(d(0) * f.min_comp(), info.settle())
+            }
+            Mirror { axis } => {
+                let i = axis.index();
+                let mut info = child.expect("one child");
+                let inside = info.aabb.is_some_and(|b| b.min[i] >= 0.0);
+                if !inside {
+                    info.exactness = info.exactness.max(Exactness::Bound);
+                }
+                info.aabb = info.aabb.map(|b| {
+                    if b.is_empty() || b.max[i] <= 0.0 {
+                        return Aabb::EMPTY;
+                    }
+                    let mut b = b;
+                    b.min[i] = -b.max[i];
+                    b
+                });
+                info.symmetric[i] = true;
+                unary(d(0), info.settle())
+            }
+            Repeat { period } | RepeatLimited { period, .. } => {
+                let c = range3(period);
+                let mut info = child.expect("one child");
+                // The shape must fit the smallest cell the period can give.
+                let fits = (0..3).all(|i| {
+                    (c.min[i] == 0.0 && c.max[i] == 0.0)
+                        || (info.symmetric[i]
+                            && c.min[i] > 0.0
+                            && info.aabb.is_some_and(|b| {
+                                b.is_empty()
+                                    || (b.max[i] <= c.min[i] / 2.0 && b.min[i] >= -c.min[i] / 2.0)
+                            }))
+                });
+                if !fits {
+                    info.exactness = Exactness::NotBound;
+                    info.lipschitz = f64::INFINITY;
+                }
+                info.aabb = match op {
+                    RepeatLimited { count, .. } => {
+                        let reach = magnitudes(c) * magnitudes(range3(count));
+                        info.aabb.map(|b| Aabb::new(b.min - reach, b.max + reach))
+                    }
+                    _ if c.min == DVec3::ZERO && c.max == DVec3::ZERO => info.aabb,
+                    _ => None,
+                };
+                unary(d(0), info)
+            }
+            Elongate { v } => {
+                let (h, hv) = self.arg3(v, Rule::NonNegative, "extent", op)?;
+                let q = p.abs() - h;
+                let mut info = child.expect("one child");
+                let hv = hv.max;
+                info.aabb = info.aabb.map(|b| Aabb::new(b.min - hv, b.max + hv));
+                let symmetric = (0..3).all(|i| hv[i] == 0.0 || info.symmetric[i]);
+                if !symmetric {
+                    info.exactness = info.exactness.max(Exactness::Bound);
+                }
+                info.lipschitz = info.lipschitz.max(1.0);
+                unary(d(0) + q.max_comp().min(0.0), info.settle())
+            }
+            Round { r } => {
+                let (r, rv) = self.arg(r, Rule::NonNegative, "radius", op)?;
+                let mut info = child.expect("one child");
+                info.aabb = info.aabb.map(|b| b.expand(rv.hi));
+                unary(d(0) - r, info)
+            }
+            Onion { t } => {
+                let (t, tv) = self.arg(t, Rule::Positive, "thickness", op)?;
+                let mut info = child.expect("one child");
+                info.aabb = info.aabb.map(|b| b.expand(tv.hi));
+                unary(d(0).abs() - t, info)
+            }
+            Twist { k } | Bend { k } => {
+                // The factor grows with |k|: the largest rate the range allows bounds it.
+                let kv = magnitude(k.range());
+                let twist = matches!(op, Twist { .. });
+                let mut info = child.expect("one child");
+                let Some(b) = info.aabb else {
+                    return Err(error(
+                        LowerErrorKind::Unbounded,
+                        s.span(),
+                        format!(
+                            "`{}` needs a bounded shape (its Lipschitz bound grows with the radius), but this one is unbounded",
+                            op.name()
+                        ),
+                    ));
+                };
+                // Twist turns around Y; bend turns in the XY plane (around Z).
+                let axis = if twist { 1 } else { 2 };
+                let r = b.radius_around(axis);
+                info.lipschitz *= if twist {
+                    ShapeInfo::twist_factor(kv, r)
+                } else {
+                    ShapeInfo::bend_factor(kv, r)
+                };
+                info.aabb = Some(if b.is_empty() {
+                    b
+                } else if twist {
+                    Aabb::new(DVec3::new(-r, b.min.y, -r), DVec3::new(r, b.max.y, r))
+                } else {
+                    Aabb::new(DVec3::new(-r, -r, b.min.z), DVec3::new(r, r, b.max.z))
+                });
+                info.symmetric = [false, false, !twist && info.symmetric[2]];
+                if kv != 0.0 {
+                    info.exactness = info.exactness.max(Exactness::Bound);
+                }
+                unary(d(0), info.settle())
+            }
+            Displace { amp, freq } => {
+                let (a, av) = self.arg(amp, Rule::Any, "amplitude", op)?;
+                let (f, fv) = self.arg(freq, Rule::Any, "frequency", op)?;
+                let g = a * (f * p.x()).sin() * (f * p.y()).sin() * (f * p.z()).sin();
+                let mut info = child.expect("one child");
+                let (av, fv) = (magnitude(av), magnitude(fv));
+                info.aabb = info.aabb.map(|b| b.expand(av));
+                info.lipschitz += av * fv;
+                if av * fv != 0.0 {
+                    info.exactness = info.exactness.max(Exactness::Bound);
+                    info.symmetric = [false; 3];
+                }
+                unary(d(0) + g, info.settle())
+            }
+            Color { rgb } => {
+                let (color, cv) = self.arg3(rgb, Rule::NonNegative, "colour", op)?;
+                if cv.max.max_element() > 1.0 {
+                    let message = if rgb.as_const().is_some() {
+                        format!("colour components must be in 0..1, got {}", cv.max)
+                    } else {
+                        format!(
+                            "colour components must be in 0..1 for every value of their parameters, but reach {}",
+                            cv.max.max_element()
+                        )
+                    };
+                    return Err(error(LowerErrorKind::OutOfRange, rgb.span(), message));
+                }
+                lowered(d(0), color, child.expect("one child"))
+            }
+            _ => return Err(Self::malformed(s, "no shapes")),
+        })
+    }
+}
+
+/// The quadratic polynomial smooth minimum and the matching blend of colours.
+fn smooth_min<'c>(k: E<'c>, a: E<'c>, b: E<'c>, ca: E<'c>, cb: E<'c>) -> (E<'c>, E<'c>) {
+    let h = (k - (a - b).abs()).max(0.0) / k;
+    let d = a.min(b) - h * h * k * 0.25;
+    let m = (0.5 + 0.5 * (a - b) / k).clamp(0.0, 1.0);
+    (d, ca + (cb - ca) * m)
+}
+
+/// `p` rotated by `-angle` around `axis` (Rodrigues' formula), i.e. where a shape rotated by
+/// `angle` is evaluated. Rotations about a coordinate axis take the short 2D form.
+fn rotate_inverse<'c>(cx: &'c Cx, p: E<'c>, axis: E<'c>, angle: E<'c>) -> E<'c> {
+    let k = axis / axis.length();
+    let (c, s) = (angle.cos(), angle.sin());
+    let lanes = [0, 1, 2].map(|i| k.comp(i).as_const());
+    for (i, unit) in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+        .iter()
+        .enumerate()
+    {
+        if lanes == unit.map(Some) {
+            let (u, v) = ((i + 1) % 3, (i + 2) % 3);
+            let (pu, pv) = (p.comp(u), p.comp(v));
+            let mut out = [p.x(), p.y(), p.z()];
+            out[u] = c * pu + s * pv;
+            out[v] = c * pv - s * pu;
+            return cx.vec3(out[0], out[1], out[2]);
+        }
+    }
+    let cross = cx.vec3(
+        k.y() * p.z() - k.z() * p.y(),
+        k.z() * p.x() - k.x() * p.z(),
+        k.x() * p.y() - k.y() * p.x(),
+    );
+    p * c - cross * s + k * (k.dot(p) * (1.0 - c))
+}
