@@ -258,3 +258,145 @@ fn inst_name(inst: &Inst) -> &'static str {
         _ => "operation",
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! Each simplification rule fires on its pattern and keeps the value the instruction as
+    //! written has (signed zeros aside: the rules may turn -0 into 0).
+
+    use super::*;
+    use crate::num::ParamRange;
+
+    /// Every value of the builder, in order, at `point` with `params`.
+    fn values(b: &Builder, point: Lanes<f32>, params: &[f32]) -> Vec<Value<f32>> {
+        let mut out: Vec<Value<f32>> = Vec::new();
+        for (i, &inst) in b.insts.iter().enumerate() {
+            let v = written(b, inst, b.types[i], &out, point, params);
+            out.push(v);
+        }
+        out
+    }
+
+    /// `inst` evaluated as written, over values computed so far.
+    fn written(
+        b: &Builder,
+        inst: Inst,
+        ty: Ty,
+        done: &[Value<f32>],
+        point: Lanes<f32>,
+        params: &[f32],
+    ) -> Value<f32> {
+        let num = |id: Id| match done[id.index()] {
+            Value::Num(l) => l,
+            Value::Bool(_) => panic!("{id:?} is a bool"),
+        };
+        let cond = |id: Id| match done[id.index()] {
+            Value::Bool(c) => c,
+            Value::Num(_) => panic!("{id:?} is a number"),
+        };
+        let arg_width = inst.args().next().map_or(1, |a| b.ty(a).width());
+        apply(inst, ty.width(), arg_width, num, cond, &point, params)
+    }
+
+    fn same(a: &Value<f32>, b: &Value<f32>, width: usize) -> bool {
+        match (a, b) {
+            (Value::Num(a), Value::Num(b)) => a[..width] == b[..width],
+            (Value::Bool(a), Value::Bool(b)) => a == b,
+            _ => false,
+        }
+    }
+
+    #[test]
+    fn every_rule_fires_and_keeps_the_value() {
+        let mut b = Builder::default();
+        for name in ["x", "y"] {
+            b.params.push(Param {
+                name: name.into(),
+                default: 1.0,
+                range: ParamRange::new(-10.0, 10.0),
+            });
+        }
+        let push = |b: &mut Builder, inst: Inst| b.push(inst).expect("well typed");
+        let x = push(&mut b, Inst::Param(0));
+        let y = push(&mut b, Inst::Param(1));
+        let p = push(&mut b, Inst::Point);
+        let zero = push(&mut b, Inst::constant(0.0));
+        let one = push(&mut b, Inst::constant(1.0));
+        let minus_one = push(&mut b, Inst::constant(-1.0));
+        let yes = push(&mut b, Inst::Bool(true));
+        let no = push(&mut b, Inst::Bool(false));
+        let v = push(&mut b, Inst::Vec3(x, y, x));
+        let less = push(&mut b, Inst::Binary(Binary::Lt, x, y));
+        let neg_x = push(&mut b, Inst::Unary(Unary::Neg, x));
+        let abs_x = push(&mut b, Inst::Unary(Unary::Abs, x));
+        let px = push(&mut b, Inst::Extract(p, 0));
+        let py = push(&mut b, Inst::Extract(p, 1));
+        let pz = push(&mut b, Inst::Extract(p, 2));
+        let bin = |op, a, c| Inst::Binary(op, a, c);
+        let cases = [
+            ("x + 0", bin(Binary::Add, x, zero)),
+            ("0 + x", bin(Binary::Add, zero, x)),
+            ("x - 0", bin(Binary::Sub, x, zero)),
+            ("0 - x", bin(Binary::Sub, zero, x)),
+            ("x * 1", bin(Binary::Mul, x, one)),
+            ("1 * x", bin(Binary::Mul, one, x)),
+            ("x * -1", bin(Binary::Mul, x, minus_one)),
+            ("-1 * x", bin(Binary::Mul, minus_one, x)),
+            ("x * 0", bin(Binary::Mul, x, zero)),
+            ("0 * p", bin(Binary::Mul, zero, p)),
+            ("x / 1", bin(Binary::Div, x, one)),
+            ("x - x", bin(Binary::Sub, x, x)),
+            ("min(x, x)", bin(Binary::Min, x, x)),
+            ("max(x, x)", bin(Binary::Max, x, x)),
+            ("-(-x)", Inst::Unary(Unary::Neg, neg_x)),
+            ("abs(abs(x))", Inst::Unary(Unary::Abs, abs_x)),
+            ("abs(-x)", Inst::Unary(Unary::Abs, neg_x)),
+            ("vec3(x, y, x).y", Inst::Extract(v, 1)),
+            ("vec3(p.x, p.y, p.z)", Inst::Vec3(px, py, pz)),
+            (
+                "select(x, x, x < y)",
+                Inst::Select {
+                    if_false: x,
+                    if_true: x,
+                    cond: less,
+                },
+            ),
+            (
+                "select(x, y, true)",
+                Inst::Select {
+                    if_false: x,
+                    if_true: y,
+                    cond: yes,
+                },
+            ),
+            (
+                "select(x, y, false)",
+                Inst::Select {
+                    if_false: x,
+                    if_true: y,
+                    cond: no,
+                },
+            ),
+        ];
+        for (what, inst) in cases {
+            let ty = b.type_of(&inst).expect("well typed");
+            let id = push(&mut b, inst);
+            assert_ne!(b.insts[id.index()], inst, "{what}: no rule fired");
+            for (xv, yv) in [
+                (-2.5, 1.5),
+                (-0.0, -4.0),
+                (0.0, 0.25),
+                (0.7, 0.7),
+                (3.0, -1e-3),
+            ] {
+                let (point, params) = ([0.3, -1.2, 2.0], [xv, yv]);
+                let all = values(&b, point, &params);
+                let expected = written(&b, inst, ty, &all, point, &params);
+                assert!(
+                    same(&all[id.index()], &expected, ty.width()),
+                    "{what} at x = {xv}, y = {yv}"
+                );
+            }
+        }
+    }
+}
