@@ -9,6 +9,25 @@ fn sdf(args: &[&str]) -> std::process::Output {
         .expect("the binary runs")
 }
 
+/// Whether the GPU tests are skipped on purpose (`SDF_SKIP_GPU=1`). Without it they run, and
+/// fail with the cause where there is no adapter (install mesa-vulkan-drivers for lavapipe).
+fn gpu_skipped() -> bool {
+    let skip = std::env::var("SDF_SKIP_GPU").is_ok_and(|v| v == "1");
+    if skip {
+        eprintln!("GPU tests skipped: SDF_SKIP_GPU=1");
+    }
+    skip
+}
+
+/// The backends to run on: both, or only the CPU under `SDF_SKIP_GPU=1`.
+fn backends() -> &'static [&'static str] {
+    if gpu_skipped() {
+        &["cpu"]
+    } else {
+        &["cpu", "gpu"]
+    }
+}
+
 fn temp(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("sdf-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
@@ -114,7 +133,7 @@ fn every_example_renders_on_both_backends_and_cross_checks() {
     let files = examples();
     assert!(files.len() >= 12, "{files:?}");
     for file in &files {
-        for backend in ["cpu", "gpu"] {
+        for &backend in backends() {
             let out = temp(&format!("example-{backend}.png"));
             ok(&[
                 "render",
@@ -132,6 +151,9 @@ fn every_example_renders_on_both_backends_and_cross_checks() {
         }
     }
     let mut args = vec!["check", "--json", "--width", "96", "--height", "72"];
+    if gpu_skipped() {
+        args.extend(["--backend", "cpu"]);
+    }
     args.extend(files.iter().map(String::as_str));
     let run = ok(&args);
     let report: serde_json::Value = serde_json::from_slice(&run.stdout).expect("JSON");
@@ -150,7 +172,7 @@ fn every_example_renders_on_both_backends_and_cross_checks() {
 
 #[test]
 fn trace_of_the_central_pixel_hits_at_t_2() {
-    for backend in ["gpu", "cpu"] {
+    for &backend in backends() {
         let run = ok(&[
             "trace",
             "--pixel",
@@ -171,7 +193,20 @@ fn trace_of_the_central_pixel_hits_at_t_2() {
         );
         assert_eq!(trace["backend"], backend);
     }
-    // The chapter's text, and the concept figure.
+    // The chapter's text, as the README quotes it.
+    let run = ok(&["trace", "--pixel", "400,300", "--backend", "cpu"]);
+    let text = String::from_utf8(run.stdout).expect("utf-8");
+    let first = text.lines().next().expect("a line");
+    assert_eq!(first, "Step 1 of 2 | Distance: 2.000 | t: 0.000", "{text}");
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md"))
+        .expect("README.md");
+    assert!(
+        readme.contains(&format!(
+            "`sdf trace --pixel 400,300` prints the chapter's \"{first}\""
+        )),
+        "the README quotes what `sdf trace --pixel 400,300` prints: {first}"
+    );
+    // The concept figure.
     let svg = temp("ray.svg");
     let run = ok(&[
         "trace",
@@ -207,6 +242,9 @@ fn every_emit_stage_validates_and_the_compute_kernel_runs() {
     }
     // The emitted compute kernel (the default method), run as it is, renders what the CPU
     // renders.
+    if gpu_skipped() {
+        return;
+    }
     let wgsl = String::from_utf8(ok(&["emit", scene, "--stage", "compute"]).stdout).expect("utf-8");
     let gpu = sdf_runtime::gpu::Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers)");
     let source = std::fs::read_to_string(scene).expect("reads");
@@ -429,24 +467,321 @@ fn bench_and_stress_write_their_tables_and_chart() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains(".svg or .png"));
 
+    assert_eq!(sdf(&["stress", "--method", "warp"]).status.code(), Some(2));
+}
+
+#[test]
+fn stress_shows_each_case_goal_and_whether_it_is_met() {
+    // The default method, and the chapter's loop that its depth goal compares with.
     let json = temp("stress.json");
     let run = ok(&[
         "stress",
         "--method",
-        "relaxed",
+        "adaptive",
+        "--method",
+        "sphere",
         "--json",
         json.to_str().unwrap(),
     ]);
     let table = String::from_utf8(run.stdout).expect("utf-8");
     assert!(table.contains("offset 10^6, rebased"), "{table}");
+    let mut lines = table.lines();
+    let header = lines.next().expect("a header");
+    assert!(header.trim_end().ends_with("goal"), "{header}");
+    let cases = sdf_runtime::accuracy::stress::cases();
+    let rows: Vec<&str> = lines.by_ref().take_while(|l| !l.is_empty()).collect();
+    assert_eq!(rows.len(), cases.len() * 2, "{table}");
+    let rest: Vec<&str> = lines.collect();
+    for row in &rows {
+        let case = cases
+            .iter()
+            .find(|c| row[..26].trim_end() == c.name)
+            .unwrap_or_else(|| panic!("a case's row: {row}"));
+        let method = row[26..].split_whitespace().next().unwrap();
+        let goal = &row[row.find("  met  ").or(row.find("  MISSED ")).expect(row)..];
+        let tags: Vec<&str> = goal.split_whitespace().skip(1).collect();
+        // Which goals apply follows the case.
+        assert_eq!(tags.first(), Some(&"finite"), "{row}");
+        assert_eq!(
+            tags.contains(&"ends"),
+            case.limit_expected.is_none(),
+            "{row}"
+        );
+        assert_eq!(tags.contains(&"p95<=sphere"), method == "adaptive", "{row}");
+        if case.false_hits_expected.is_some() {
+            assert!(!tags.contains(&"no-f.hit"), "{row}");
+        }
+        // A missed goal is listed with its cause, and only then.
+        let listed = rest
+            .iter()
+            .any(|l| l.starts_with(&format!("  {method} on {}: ", case.name)));
+        assert_eq!(goal.trim_start().starts_with("MISSED"), listed, "{table}");
+        if method == "adaptive" {
+            assert!(goal.trim_start().starts_with("met"), "{row}");
+        }
+    }
+    assert!(
+        rest.iter().any(|l| l.starts_with(&format!(
+            "adaptive (the default method) meets every goal on all {} cases.",
+            cases.len()
+        ))),
+        "{table}"
+    );
     let rows: serde_json::Value =
         serde_json::from_slice(&std::fs::read(&json).expect("JSON")).expect("JSON");
     let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), cases.len() * 2);
+    for r in rows {
+        assert_eq!(r["non_finite"], 0, "{r}");
+        assert_eq!(r["goals"][0], "finite", "{r}");
+        assert_eq!(
+            r["goals_met"],
+            r["goal_faults"].as_array().unwrap().is_empty(),
+            "{r}"
+        );
+        if r["method"] == "adaptive" {
+            assert_eq!(r["goals_met"], true, "{r}");
+        }
+    }
+}
+
+#[test]
+fn negative_numbers_reach_the_checks_of_their_values() {
+    for (args, says) in [
+        (
+            &["render", "--width", "-5"][..],
+            "'-5' for '--width <WIDTH>': -5 is not in 1..=16384",
+        ),
+        (&["render", "--height", "-1"], "-1 is not in 1..=16384"),
+        (&["render", "--aa", "-2"], "-2 is not in 1..=8"),
+        (&["render", "--max-steps", "-3"], "-3 is not in 1..=1000000"),
+        (
+            &["render", "--eps", "-1"],
+            "epsilon must be positive and finite, got -1",
+        ),
+        (
+            &["render", "--max-dist", "-5"],
+            "maximum distance must be positive and finite, got -5",
+        ),
+        (
+            &["render", "--zoom", "-0.5"],
+            "zoom must be positive, got -0.5",
+        ),
+        (&["bench", "--width", "-1"], "-1 is not in 1..=4096"),
+        (
+            &["trace", "--pixel", "-1,5"],
+            "pixel (-1, 5) is outside the image",
+        ),
+        (&["check", "--height", "-7"], "-7 is not in 1..=16384"),
+    ] {
+        let run = sdf(args);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(says), "{args:?}: {stderr}");
+        assert!(!stderr.contains("-- -"), "{args:?}: {stderr}");
+    }
+}
+
+#[test]
+fn exit_codes_name_the_kind_of_failure() {
+    // 0: success, help and version included.
+    for args in [&["--help"][..], &["--version"], &["render", "--help"]] {
+        let run = sdf(args);
+        assert_eq!(run.status.code(), Some(0), "{args:?}");
+        assert!(
+            !run.stdout.is_empty(),
+            "{args:?}: help goes to standard output"
+        );
+    }
+    // 2: bad input, the parser's usage errors included.
+    for args in [
+        &[][..],
+        &["paint"],
+        &["render", "--width"],
+        &["render", "--shadows", "blue"],
+    ] {
+        let run = sdf(args);
+        assert_eq!(
+            run.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    }
+    // 3: a runtime failure, such as an output that cannot be written.
+    let missing = temp("no-such-dir").join("out.png");
+    let run = sdf(&[
+        "render",
+        "--backend",
+        "cpu",
+        "--width",
+        "8",
+        "--height",
+        "6",
+        "-o",
+        missing.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(3), "{stderr}");
+    assert!(stderr.contains("cannot write"), "{stderr}");
+}
+
+#[test]
+fn param_values_outside_their_range_are_refused() {
+    let blend = examples()
+        .into_iter()
+        .find(|f| f.ends_with("blend.sdf"))
+        .expect("blend.sdf");
+    // `let r = param(0.8);`: the range is half to twice the default.
+    for value in ["5", "0.3", "-0.8", "1.7"] {
+        let param = format!("r={value}");
+        let run = sdf(&["render", &blend, "--backend", "cpu", "--param", &param]);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{param}: {stderr}");
+        assert!(
+            stderr.contains(&format!(
+                "--param r: {value} is outside the range of `r`, 0.4..1.6"
+            )),
+            "{param}: {stderr}"
+        );
+    }
+    let bad = sdf(&["render", &blend, "--param", "r=wide"]);
+    assert_eq!(bad.status.code(), Some(2));
     assert!(
-        rows.len() >= 16
-            && rows
-                .iter()
-                .all(|r| r["method"] == "relaxed" && r["non_finite"] == 0)
+        String::from_utf8_lossy(&bad.stderr).contains("--param r: `wide` is not a finite number")
     );
-    assert_eq!(sdf(&["stress", "--method", "warp"]).status.code(), Some(2));
+    // The ends of the range are in it.
+    for value in ["0.4", "1.6"] {
+        let out = temp(&format!("blend-{value}.png"));
+        ok(&[
+            "render",
+            &blend,
+            "--backend",
+            "cpu",
+            "--param",
+            &format!("r={value}"),
+            "--width",
+            "16",
+            "--height",
+            "12",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+    }
+}
+
+#[test]
+fn the_check_report_names_the_adapter_once() {
+    let run = ok(&[
+        "check",
+        "--backend",
+        "cpu",
+        "--width",
+        "32",
+        "--height",
+        "24",
+    ]);
+    let text = String::from_utf8(run.stdout).expect("utf-8");
+    assert!(
+        text.starts_with("default on CPU f32: 768 pixels: 768 agree"),
+        "{text}"
+    );
+    assert_eq!(text.matches("CPU").count(), 1, "{text}");
+}
+
+/// The user's id, as the owner of a file this process makes.
+fn my_uid() -> u32 {
+    use std::os::unix::fs::MetadataExt;
+    let probe = temp("uid-probe");
+    std::fs::write(&probe, b"").expect("write");
+    std::fs::metadata(&probe).expect("metadata").uid()
+}
+
+#[test]
+fn without_a_usable_xdg_runtime_dir_the_tool_makes_a_private_one() {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+    let tmp = temp("xdg-tmp");
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).expect("dir");
+    let made = tmp.join(format!("sdf-runtime-{}", my_uid()));
+    let shared = tmp.join("shared");
+    std::fs::create_dir_all(&shared).expect("dir");
+    std::fs::set_permissions(&shared, std::fs::Permissions::from_mode(0o755)).expect("chmod");
+    // Unset, relative, missing, or open to others: each is replaced by a 0700 directory.
+    for value in [
+        None,
+        Some("relative/dir"),
+        Some("/no/such/dir"),
+        shared.to_str(),
+    ] {
+        let _ = std::fs::remove_dir(&made);
+        let mut command = Command::new(env!("CARGO_BIN_EXE_sdf"));
+        command.args(["emit"]).env("TMPDIR", &tmp);
+        match value {
+            None => command.env_remove("XDG_RUNTIME_DIR"),
+            Some(v) => command.env("XDG_RUNTIME_DIR", v),
+        };
+        let run = command.output().expect("runs");
+        assert!(run.status.success(), "{value:?}");
+        let m = std::fs::symlink_metadata(&made).unwrap_or_else(|e| panic!("{value:?}: {e}"));
+        assert!(m.is_dir(), "{value:?}");
+        assert_eq!(m.mode() & 0o777, 0o700, "{value:?}");
+        assert_eq!(m.uid(), my_uid());
+    }
+    // Left open to others, it is made private again when reused.
+    std::fs::set_permissions(&made, std::fs::Permissions::from_mode(0o777)).expect("chmod");
+    let run = Command::new(env!("CARGO_BIN_EXE_sdf"))
+        .arg("emit")
+        .env("TMPDIR", &tmp)
+        .env_remove("XDG_RUNTIME_DIR")
+        .output()
+        .expect("runs");
+    assert!(run.status.success());
+    let mode = std::fs::metadata(&made).expect("still there").mode();
+    assert_eq!(mode & 0o777, 0o700);
+    // A usable one is left alone: no directory of the tool's appears.
+    std::fs::remove_dir(&made).expect("empty");
+    let own = tmp.join("own");
+    std::fs::create_dir_all(&own).expect("dir");
+    std::fs::set_permissions(&own, std::fs::Permissions::from_mode(0o700)).expect("chmod");
+    let run = Command::new(env!("CARGO_BIN_EXE_sdf"))
+        .arg("emit")
+        .env("TMPDIR", &tmp)
+        .env("XDG_RUNTIME_DIR", &own)
+        .output()
+        .expect("runs");
+    assert!(run.status.success());
+    assert!(!made.exists());
+}
+
+#[test]
+fn gpu_commands_do_not_warn_about_xdg_runtime_dir() {
+    if gpu_skipped() {
+        return;
+    }
+    // Mesa's Vulkan drivers (lavapipe here) print "XDG_RUNTIME_DIR is invalid or not set"
+    // when it is unset or relative.
+    for value in [None, Some("relative")] {
+        let out = temp("xdg.png");
+        let mut command = Command::new(env!("CARGO_BIN_EXE_sdf"));
+        command.args([
+            "render",
+            "--backend",
+            "gpu",
+            "--width",
+            "16",
+            "--height",
+            "12",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        match value {
+            None => command.env_remove("XDG_RUNTIME_DIR"),
+            Some(v) => command.env("XDG_RUNTIME_DIR", v),
+        };
+        let run = command.output().expect("runs");
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(run.status.success(), "{value:?}: {stderr}");
+        assert!(!stderr.contains("XDG_RUNTIME_DIR"), "{value:?}: {stderr}");
+    }
 }

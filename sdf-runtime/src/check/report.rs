@@ -186,13 +186,13 @@ impl Report {
         serde_json::to_string_pretty(self).expect("a report serialises")
     }
 
-    /// One paragraph for people.
+    /// One paragraph for people. It does not name the adapter (`adapter` holds it): the
+    /// caller has named it already, as `sdf check` and the README's example do.
     pub fn summary(&self) -> String {
         let pct = |n: u64| 100.0 * n as f64 / self.pixels.max(1) as f64;
         let mut s = format!(
-            "{} pixels on {}: {} agree, {} explained ({:.2}%: {} grazing, {} near the step budget, {} at an overlap test's tie), {} unexplained ({} non-finite); largest relative depth error {:.2e}\n",
+            "{} pixels: {} agree, {} explained ({:.2}%: {} grazing, {} near the step budget, {} at an overlap test's tie), {} unexplained ({} non-finite); largest relative depth error {:.2e}\n",
             self.pixels,
-            self.adapter,
             self.agree,
             self.explained,
             pct(self.explained),
@@ -218,5 +218,27 @@ impl Report {
             .zip(&self.categories)
             .flat_map(|(rgb, c)| c.color().unwrap_or([rgb[0] / 3, rgb[1] / 3, rgb[2] / 3]))
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use sdf_dsl::march::{self, View};
+    use sdf_dsl::prelude::*;
+
+    #[test]
+    fn the_summary_counts_pixels_without_naming_the_adapter() {
+        // Callers name the adapter themselves ("12 ms on llvmpipe (Vulkan): ..."), so the
+        // summary must not name it a second time.
+        let program = lower(&sphere(1.0)).unwrap();
+        let view = View::sized(16, 12);
+        let render = march::render::<f32>(&program, &view).unwrap();
+        let adapter = "Imaginary Adapter 9000 (Vulkan)";
+        let report = super::super::cross_check(&program, &view, &render, adapter).unwrap();
+        assert_eq!(report.adapter, adapter);
+        let summary = report.summary();
+        assert!(!summary.contains("Imaginary"), "{summary}");
+        assert!(summary.starts_with("192 pixels: "), "{summary}");
+        assert!(report.passed(), "{summary}");
     }
 }

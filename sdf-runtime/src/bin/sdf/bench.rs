@@ -21,9 +21,13 @@ pub struct Args {
     /// Render on the GPU (with timings) or the CPU mirror; default: the GPU when there is one.
     #[arg(long, value_enum)]
     backend: Option<BackendKind>,
-    #[arg(long, default_value_t = 96)]
+    /// Image width in pixels (1 to 4096).
+    #[arg(long, default_value_t = 96, allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(1..=4096))]
     width: u32,
-    #[arg(long, default_value_t = 72)]
+    /// Image height in pixels (1 to 4096).
+    #[arg(long, default_value_t = 72, allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(1..=4096))]
     height: u32,
 }
 
@@ -63,13 +67,6 @@ pub fn run(args: Args) -> Result<(), Failure> {
         for path in &args.scenes {
             let (_, scene, program) = load(Some(path))?;
             scenes.push((scene_name(Some(path)), scene, program));
-        }
-    }
-    for (what, side) in [("width", args.width), ("height", args.height)] {
-        if side == 0 || side > 4096 {
-            return Err(Failure::bad_input(format!(
-                "--{what} must be between 1 and 4096, got {side}"
-            )));
         }
     }
     let common = crate::options::Common::backend_only(args.backend);

@@ -104,14 +104,13 @@ pub fn run(args: Args) -> Result<(), Failure> {
         );
     } else {
         for (name, r) in &reports {
-            print!("{name}: {}", r.summary());
+            print!("{name} on {}: {}", r.adapter, r.summary());
         }
     }
     if unexplained > 0 {
-        return Err(Failure {
-            code: 1,
-            message: format!("check failed: {unexplained} unexplained pixels"),
-        });
+        return Err(Failure::failed_check(format!(
+            "check failed: {unexplained} unexplained pixels"
+        )));
     }
     Ok(())
 }

@@ -1,7 +1,8 @@
 //! The `sdf` command-line tool: render, emit standalone shaders, trace a ray, cross-check.
 //!
-//! Exit codes: 0 success, 1 a failed check, 2 bad input (scene errors, bad options, a
-//! degenerate camera), 3 a GPU or runtime failure; each failure prints a one-line cause.
+//! Exit codes ([`exit`]): 0 success, 1 a failed check, 2 bad input (scene errors, bad
+//! options, a degenerate camera), 3 a GPU or runtime failure; each failure prints a one-line
+//! cause.
 
 mod bench;
 mod check;
@@ -13,6 +14,7 @@ mod render;
 mod stress;
 mod svg;
 mod trace;
+mod xdg;
 
 use std::process::ExitCode;
 
@@ -46,6 +48,20 @@ enum Command {
     Stress(stress::Args),
 }
 
+/// The exit codes, the only place they are written.
+pub mod exit {
+    /// Everything asked for was done (and every check passed).
+    pub const SUCCESS: u8 = 0;
+    /// A check ran and failed: `sdf check` found unexplained pixels, or `sdf stress` found the
+    /// default method short of a goal.
+    pub const FAILED_CHECK: u8 = 1;
+    /// Bad input: a scene error, a bad option or value, a degenerate camera.
+    pub const BAD_INPUT: u8 = 2;
+    /// A GPU or runtime failure: no adapter where one was demanded, a lost device, a file
+    /// that cannot be written.
+    pub const RUNTIME: u8 = 3;
+}
+
 /// A failure with its exit code.
 pub struct Failure {
     pub code: u8,
@@ -55,14 +71,20 @@ pub struct Failure {
 impl Failure {
     pub fn bad_input(message: impl std::fmt::Display) -> Failure {
         Failure {
-            code: 2,
+            code: exit::BAD_INPUT,
             message: format!("error: {message}"),
         }
     }
     pub fn runtime(message: impl std::fmt::Display) -> Failure {
         Failure {
-            code: 3,
+            code: exit::RUNTIME,
             message: format!("error: {message}"),
+        }
+    }
+    pub fn failed_check(message: impl std::fmt::Display) -> Failure {
+        Failure {
+            code: exit::FAILED_CHECK,
+            message: message.to_string(),
         }
     }
 }
@@ -83,7 +105,21 @@ impl From<sdf_runtime::dsl::march::ViewError> for Failure {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // First, while this is the only thread and before any wgpu instance exists.
+    xdg::ensure_runtime_dir();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // Help and --version go to standard output and succeed; usage errors are bad
+            // input.
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() {
+                exit::BAD_INPUT
+            } else {
+                exit::SUCCESS
+            });
+        }
+    };
     let result = match cli.command {
         Command::Render(args) => render::run(args),
         Command::Emit(args) => emit::run(args),
@@ -93,7 +129,7 @@ fn main() -> ExitCode {
         Command::Stress(args) => stress::run(args),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => ExitCode::from(exit::SUCCESS),
         Err(f) => {
             eprintln!("{}", f.message.trim_end());
             ExitCode::from(f.code)

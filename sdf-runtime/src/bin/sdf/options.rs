@@ -10,7 +10,7 @@ use sdf_runtime::dsl::syntax::render_error;
 use sdf_runtime::dsl::{Camera, Program, Scene};
 use sdf_runtime::gpu::{Gpu, GpuError};
 
-use crate::Failure;
+use crate::{Failure, exit};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum BackendKind {
@@ -34,11 +34,18 @@ pub enum ShadowKind {
 
 /// COMMON: one options struct for every command, so that any rendered pixel can be re-traced
 /// and re-checked with the same settings.
+///
+/// Every numeric option accepts a leading minus sign (`allow_negative_numbers`), so that
+/// `--width -5` or `--eps -1` reaches the check of its value instead of being taken for a flag.
 #[derive(clap::Args, Clone, Debug)]
 pub struct Common {
-    #[arg(long, default_value_t = 800)]
+    /// Image width in pixels (1 to 16384).
+    #[arg(long, default_value_t = 800, allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(1..=i64::from(march::MAX_SIDE)))]
     pub width: u32,
-    #[arg(long, default_value_t = 600)]
+    /// Image height in pixels (1 to 16384).
+    #[arg(long, default_value_t = 600, allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(1..=i64::from(march::MAX_SIDE)))]
     pub height: u32,
     /// Where to run: the GPU, or the CPU mirror. Without it, the GPU when there is one, else
     /// the CPU (with a note).
@@ -51,7 +58,7 @@ pub struct Common {
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub look_at: Option<Vec3>,
     /// The chapter's zoom (higher is narrower).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub zoom: Option<f32>,
     /// Direction towards the light X,Y,Z (default: the scene's, else 1,1,-1).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
@@ -61,13 +68,15 @@ pub struct Common {
     /// steps by the Lipschitz bound where needed, stop at the pixel footprint and refine.
     #[arg(long, default_value = "adaptive")]
     pub method: String,
-    #[arg(long, default_value_t = 100)]
+    /// The step budget of a ray (1 to 1000000).
+    #[arg(long, default_value_t = 100, allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(1..=i64::from(march::MAX_STEPS)))]
     pub max_steps: u32,
     /// Hit when the distance falls below this.
-    #[arg(long, default_value_t = 0.001)]
+    #[arg(long, default_value_t = 0.001, allow_negative_numbers = true)]
     pub eps: f32,
     /// Miss when t exceeds this.
-    #[arg(long, default_value_t = 100.0)]
+    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
     pub max_dist: f32,
     /// Set a scene parameter: NAME=VALUE (repeatable).
     #[arg(long = "param", value_name = "NAME=VALUE")]
@@ -105,11 +114,11 @@ pub fn load(path: Option<&Path>) -> Result<(String, Scene, Program), Failure> {
         }
     };
     let scene = sdf_runtime::dsl::parse_scene(&source).map_err(|e| Failure {
-        code: 2,
+        code: exit::BAD_INPUT,
         message: render_error(&name, &source, e.span, &e.message),
     })?;
     let program = sdf_runtime::dsl::lower(&scene.shape).map_err(|e| Failure {
-        code: 2,
+        code: exit::BAD_INPUT,
         message: render_error(&name, &source, e.span, &e.message),
     })?;
     Ok((name, scene, program))
@@ -207,7 +216,8 @@ pub fn parse_method(name: &str) -> Result<Method, Failure> {
     })
 }
 
-/// `--param NAME=VALUE` values in `Program::params` order (defaults elsewhere).
+/// `--param NAME=VALUE` values in `Program::params` order (defaults elsewhere); each must be
+/// a finite number within its parameter's range, where the compiler's proofs hold.
 pub fn param_values(program: &Program, given: &[String]) -> Result<Vec<f32>, Failure> {
     let params = program.params();
     let mut values: Vec<f32> = params.iter().map(|p| p.default).collect();
@@ -232,14 +242,24 @@ pub fn param_values(program: &Program, given: &[String]) -> Result<Vec<f32>, Fai
                     }
                 ))
             })?;
-        values[index] = match value.trim().parse::<f32>() {
+        let param = &params[index];
+        let value = match value.trim().parse::<f32>() {
             Ok(v) if v.is_finite() => v,
             _ => {
                 return Err(Failure::bad_input(format!(
-                    "--param {name}: `{value}` is not a finite number"
+                    "--param {}: `{}` is not a finite number",
+                    param.name,
+                    value.trim()
                 )));
             }
         };
+        if param.check(value).is_err() {
+            return Err(Failure::bad_input(format!(
+                "--param {0}: {value} is outside the range of `{0}`, {1}",
+                param.name, param.range
+            )));
+        }
+        values[index] = value;
     }
     Ok(values)
 }

@@ -36,7 +36,8 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = ViewKind::Shaded)]
     view: ViewKind,
     /// N x N samples a pixel (1 to 8), averaged.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(1..=8))]
     aa: u32,
     /// Also write depth, normal, steps, evaluations and outcome as float channels of an
     /// OpenEXR file (one sample a pixel, at the output size).
@@ -81,11 +82,6 @@ pub fn run(args: Args) -> Result<(), Failure> {
         ViewKind::Outcome => Picture::Outcome,
     };
     let n = args.aa;
-    if !(1..=8).contains(&n) {
-        return Err(Failure::bad_input(format!(
-            "--aa must be between 1 and 8, got {n}"
-        )));
-    }
     if view.width * n > MAX_SIDE || view.height * n > MAX_SIDE {
         return Err(Failure::bad_input(format!(
             "--aa {n} at {} x {} needs {} x {} samples, over the limit of {MAX_SIDE} a side",

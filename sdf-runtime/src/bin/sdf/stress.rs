@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use sdf_runtime::accuracy;
+use sdf_runtime::accuracy::{self, StressRow};
 use sdf_runtime::dsl::march::Method;
 
 use crate::Failure;
@@ -18,6 +18,45 @@ pub struct Args {
     methods: Vec<String>,
 }
 
+/// The goals of a stress row, as short tags for the table, and the ones it falls short of.
+///
+/// The goals are `accuracy::stress_goals`, the default method's: no non-finite value; no false
+/// hit on an exact scene (but on the case that shows f32 failing); no ray out of steps (but
+/// where the case expects it); a depth error p95 no worse than the chapter's loop (`sphere`)
+/// on the pixels both hit. Here every row is held to them, so the other methods can be
+/// compared; which goals apply follows the row's case, and whether they are met comes from
+/// `stress_goals` itself.
+struct Goals {
+    tags: Vec<&'static str>,
+    faults: Vec<String>,
+}
+
+fn goals(rows: &[StressRow], r: &StressRow) -> Goals {
+    let chapter = rows
+        .iter()
+        .find(|c| c.case == r.case && c.method == Method::Sphere.name());
+    let mut tags = vec!["finite"];
+    if r.exact && r.false_hits_expected.is_none() {
+        tags.push("no-f.hit");
+    }
+    if r.limit_expected.is_none() {
+        tags.push("ends");
+    }
+    if chapter.is_some() && r.method != Method::Sphere.name() {
+        tags.push("p95<=sphere");
+    }
+    // This row, and the chapter's row of its case to compare depths with.
+    let mut pair = vec![r.clone()];
+    pair.extend(chapter.filter(|c| c.method != r.method).cloned());
+    let method = Method::from_name(r.method).expect("a row's method has a name");
+    let prefix = format!("{}: ", r.case);
+    let faults = accuracy::stress_goals(&pair, method)
+        .into_iter()
+        .map(|f| f.strip_prefix(&prefix).map_or(f.clone(), str::to_string))
+        .collect();
+    Goals { tags, faults }
+}
+
 pub fn run(args: Args) -> Result<(), Failure> {
     let methods: Vec<Method> = if args.methods.is_empty() {
         Method::ALL.to_vec()
@@ -31,8 +70,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let bar = progress(cases, "stress cases");
     let rows = accuracy::run_stress(&methods, &|_| bar.inc(1)).map_err(Failure::runtime)?;
     bar.finish_and_clear();
+    let goals: Vec<Goals> = rows.iter().map(|r| goals(&rows, r)).collect();
     println!(
-        "{:<26} {:<8} {:>6} {:>6} {:>11} {:>6} {:>7} {:>10} {:>11}",
+        "{:<26} {:<8} {:>6} {:>6} {:>11} {:>6} {:>7} {:>10} {:>11}  goal",
         "case",
         "method",
         "f.hit",
@@ -43,10 +83,10 @@ pub fn run(args: Args) -> Result<(), Failure> {
         "terminated",
         "evals/pixel"
     );
-    for r in &rows {
+    for (r, g) in rows.iter().zip(&goals) {
         let a = &r.accuracy;
         println!(
-            "{:<26} {:<8} {:>6} {:>6} {:>11.3e} {:>6} {:>7.1} {:>10} {:>11.1}",
+            "{:<26} {:<8} {:>6} {:>6} {:>11.3e} {:>6} {:>7.1} {:>10} {:>11.1}  {:<6} {}",
             r.case,
             r.method,
             a.false_hits,
@@ -61,16 +101,74 @@ pub fn run(args: Args) -> Result<(), Failure> {
             } else {
                 "NO"
             },
-            a.evaluations.mean
+            a.evaluations.mean,
+            if g.faults.is_empty() { "met" } else { "MISSED" },
+            g.tags.join(" ")
         );
     }
+    let default = Method::default();
+    println!(
+        "\ngoal: the goals of the row's case, and whether the row meets them (met) or not (MISSED):\n  \
+         finite       no non-finite value\n  \
+         no-f.hit     no false hit (exact scenes that f32 can hold)\n  \
+         ends         no ray runs out of steps (cases that do not expect the limit)\n  \
+         p95<=sphere  a depth error p95 no worse than the sphere method's, on the pixels both hit\n\
+         The goals are the default method's ({}); the other methods are held to them for comparison.",
+        default.name()
+    );
+    if goals.iter().any(|g| !g.faults.is_empty()) {
+        println!("Missed:");
+    }
+    for (r, g) in rows.iter().zip(&goals) {
+        for fault in &g.faults {
+            println!("  {} on {}: {fault}", r.method, r.case);
+        }
+    }
+    let verdict = if !methods.contains(&default) {
+        println!(
+            "{} (the default method) was not run: no verdict.",
+            default.name()
+        );
+        Ok(())
+    } else {
+        let faults = accuracy::stress_goals(&rows, default);
+        let compared = if methods.contains(&Method::Sphere) {
+            ""
+        } else {
+            " (p95<=sphere not measured: run --method sphere too)"
+        };
+        if faults.is_empty() {
+            println!(
+                "{} (the default method) meets every goal on all {cases} cases{compared}.",
+                default.name()
+            );
+            Ok(())
+        } else {
+            Err(Failure::failed_check(format!(
+                "stress failed: {} (the default method) misses {} goals{compared}",
+                default.name(),
+                faults.len()
+            )))
+        }
+    };
     if let Some(path) = &args.json {
+        let json: Vec<serde_json::Value> = rows
+            .iter()
+            .zip(&goals)
+            .map(|(r, g)| {
+                let mut v = serde_json::to_value(r).expect("a row serialises");
+                v["goals"] = g.tags.clone().into();
+                v["goals_met"] = g.faults.is_empty().into();
+                v["goal_faults"] = g.faults.clone().into();
+                v
+            })
+            .collect();
         write_atomically(
             path,
-            serde_json::to_string_pretty(&rows)
+            serde_json::to_string_pretty(&json)
                 .expect("serialises")
                 .as_bytes(),
         )?;
     }
-    Ok(())
+    verdict
 }

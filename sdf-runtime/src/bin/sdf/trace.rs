@@ -15,7 +15,8 @@ use crate::{Failure, svg};
 pub struct Args {
     scene: Option<PathBuf>,
     /// The ray of pixel X,Y (from the top-left) of the view.
-    #[arg(long, value_parser = parse_pixel, conflicts_with_all = ["origin", "dir"])]
+    #[arg(long, value_parser = parse_pixel, conflicts_with_all = ["origin", "dir"],
+          allow_hyphen_values = true)]
     pixel: Option<(u32, u32)>,
     /// The ray's origin X,Y,Z (with --dir).
     #[arg(long, value_parser = parse_vec3, requires = "dir", allow_hyphen_values = true)]
@@ -36,8 +37,13 @@ pub struct Args {
 fn parse_pixel(s: &str) -> Result<(u32, u32), String> {
     let parts: Vec<&str> = s.split(',').collect();
     match parts[..] {
-        [x, y] => match (x.trim().parse(), y.trim().parse()) {
-            (Ok(x), Ok(y)) => Ok((x, y)),
+        [x, y] => match (x.trim().parse::<i64>(), y.trim().parse::<i64>()) {
+            (Ok(x), Ok(y)) => match (u32::try_from(x), u32::try_from(y)) {
+                (Ok(x), Ok(y)) => Ok((x, y)),
+                _ => Err(format!(
+                    "pixel ({x}, {y}) is outside the image: pixels count from 0, 0 at the top-left"
+                )),
+            },
             _ => Err(format!("expected a pixel X,Y of whole numbers, got `{s}`")),
         },
         _ => Err(format!("expected a pixel X,Y, got `{s}`")),
