@@ -69,43 +69,66 @@ pub fn run_stress(methods: &[Method], progress: &dyn Fn(&str)) -> Result<Vec<Str
     Ok(rows)
 }
 
-/// Where `default` falls short of the goals on the stress suite: non-finite values, false
-/// hits on exact scenes (but the case that shows f32 failing), unexpected iteration limits,
-/// a depth error p95 worse than the chapter's loop on the same case.
-pub fn stress_goals(rows: &[StressRow], default: Method) -> Vec<String> {
-    let mut faults = Vec::new();
-    for r in rows.iter().filter(|r| r.method == default.name()) {
-        let a = &r.accuracy;
-        if a.non_finite > 0 {
-            faults.push(format!("{}: {} non-finite values", r.case, a.non_finite));
-        }
-        if r.exact && a.false_hits > 0 && r.false_hits_expected.is_none() {
-            faults.push(format!(
-                "{}: {} false hits on an exact scene",
-                r.case, a.false_hits
-            ));
-        }
-        if !r.terminated && r.limit_expected.is_none() {
-            faults.push(format!(
-                "{}: {:.1}% of rays ran out of steps",
-                r.case,
-                100.0 * a.limit_rate
-            ));
-        }
-        if let Some(chapter) = rows
-            .iter()
-            .find(|c| c.case == r.case && c.method == Method::Sphere.name())
-        {
-            let (mine, theirs) = common_depth_p95(a, &chapter.accuracy);
-            if mine > theirs * 1.0001 + 1e-7 {
-                faults.push(format!(
-                    "{}: depth error p95 {mine:.2e} where the chapter's loop has {theirs:.2e}, on the pixels both hit",
-                    r.case
-                ));
-            }
-        }
+/// One goal of the stress suite as it applies to a row: a short tag for tables, and why the
+/// row falls short of it, if it does.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Goal {
+    pub tag: &'static str,
+    pub fault: Option<String>,
+}
+
+/// The goals of a row of the stress suite: no non-finite value (`finite`); no false hit on an
+/// exact scene, but on the case that shows f32 failing (`no-f.hit`); no ray out of steps, but
+/// where the case expects it (`ends`); a depth error p95 no worse than the chapter's loop on
+/// the pixels both hit (`p95<=sphere`, where `rows` hold the chapter's row of the case).
+pub fn row_goals(rows: &[StressRow], r: &StressRow) -> Vec<Goal> {
+    let a = &r.accuracy;
+    let goal = |tag, fault: Option<String>| Goal { tag, fault };
+    let mut goals = vec![goal(
+        "finite",
+        (a.non_finite > 0).then(|| format!("{} non-finite values", a.non_finite)),
+    )];
+    if r.exact && r.false_hits_expected.is_none() {
+        goals.push(goal(
+            "no-f.hit",
+            (a.false_hits > 0).then(|| format!("{} false hits on an exact scene", a.false_hits)),
+        ));
     }
-    faults
+    if r.limit_expected.is_none() {
+        goals.push(goal(
+            "ends",
+            (!r.terminated)
+                .then(|| format!("{:.1}% of rays ran out of steps", 100.0 * a.limit_rate)),
+        ));
+    }
+    let chapter = rows
+        .iter()
+        .find(|c| c.case == r.case && c.method == Method::Sphere.name() && c.method != r.method);
+    if let Some(chapter) = chapter {
+        let (mine, theirs) = common_depth_p95(a, &chapter.accuracy);
+        goals.push(goal(
+            "p95<=sphere",
+            (mine > theirs * 1.0001 + 1e-7).then(|| {
+                format!(
+                    "depth error p95 {mine:.2e} where the chapter's loop has {theirs:.2e}, on the pixels both hit"
+                )
+            }),
+        ));
+    }
+    goals
+}
+
+/// Where `default` falls short of the goals on the stress suite ([`row_goals`] of each of its
+/// rows), each fault prefixed with its case.
+pub fn stress_goals(rows: &[StressRow], default: Method) -> Vec<String> {
+    rows.iter()
+        .filter(|r| r.method == default.name())
+        .flat_map(|r| {
+            row_goals(rows, r)
+                .into_iter()
+                .filter_map(move |g| g.fault.map(|f| format!("{}: {f}", r.case)))
+        })
+        .collect()
 }
 
 /// The depth error p95 of two renders of the same view on the pixels both hit (a method

@@ -18,43 +18,20 @@ pub struct Args {
     methods: Vec<String>,
 }
 
-/// The goals of a stress row, as short tags for the table, and the ones it falls short of.
-///
-/// The goals are `accuracy::stress_goals`, the default method's: no non-finite value; no false
-/// hit on an exact scene (but on the case that shows f32 failing); no ray out of steps (but
-/// where the case expects it); a depth error p95 no worse than the chapter's loop (`sphere`)
-/// on the pixels both hit. Here every row is held to them, so the other methods can be
-/// compared; which goals apply follows the row's case, and whether they are met comes from
-/// `stress_goals` itself.
+/// The goals of a stress row (`accuracy::row_goals`), as short tags for the table, and the
+/// ones it falls short of. Every row is held to the default method's goals, so the other
+/// methods can be compared.
 struct Goals {
     tags: Vec<&'static str>,
     faults: Vec<String>,
 }
 
 fn goals(rows: &[StressRow], r: &StressRow) -> Goals {
-    let chapter = rows
-        .iter()
-        .find(|c| c.case == r.case && c.method == Method::Sphere.name());
-    let mut tags = vec!["finite"];
-    if r.exact && r.false_hits_expected.is_none() {
-        tags.push("no-f.hit");
+    let goals = accuracy::row_goals(rows, r);
+    Goals {
+        tags: goals.iter().map(|g| g.tag).collect(),
+        faults: goals.into_iter().filter_map(|g| g.fault).collect(),
     }
-    if r.limit_expected.is_none() {
-        tags.push("ends");
-    }
-    if chapter.is_some() && r.method != Method::Sphere.name() {
-        tags.push("p95<=sphere");
-    }
-    // This row, and the chapter's row of its case to compare depths with.
-    let mut pair = vec![r.clone()];
-    pair.extend(chapter.filter(|c| c.method != r.method).cloned());
-    let method = Method::from_name(r.method).expect("a row's method has a name");
-    let prefix = format!("{}: ", r.case);
-    let faults = accuracy::stress_goals(&pair, method)
-        .into_iter()
-        .map(|f| f.strip_prefix(&prefix).map_or(f.clone(), str::to_string))
-        .collect();
-    Goals { tags, faults }
 }
 
 pub fn run(args: Args) -> Result<(), Failure> {
