@@ -82,6 +82,19 @@ impl<'c> Lowerer<'c> {
             RepeatLimited { period, count } => {
                 let (c, _) = self.arg3(period, Rule::NonNegative, "period", op)?;
                 let (l, _) = self.arg3(count, Rule::NonNegative, "count", op)?;
+                if let Some(n) = count.as_const()
+                    && n.fract() != glam::Vec3::ZERO
+                {
+                    return Err(error(
+                        LowerErrorKind::OutOfRange,
+                        count.span(),
+                        format!("the counts of `repeat_limited` must be whole numbers, got {n}"),
+                    ));
+                }
+                // A parameter count is rounded, so that every value of it repeats whole
+                // copies on the lattice (a count between whole numbers would cut the outer
+                // copy off mid-cell, and the field would jump there).
+                let l = l.round();
                 let q = [0, 1, 2].map(|i| {
                     let (pi, ci, li) = (p.comp(i), c.comp(i), l.comp(i));
                     if ci.as_const() == Some(0.0) {
@@ -304,7 +317,9 @@ impl<'c> Lowerer<'c> {
                 }
                 info.aabb = match op {
                     RepeatLimited { count, .. } => {
-                        let reach = magnitudes(c) * magnitudes(range3(count));
+                        // The count is rounded (half to even): at most its end plus a half.
+                        let copies = (magnitudes(range3(count)) + 0.5).floor();
+                        let reach = magnitudes(c) * copies;
                         info.aabb.map(|b| Aabb::new(b.min - reach, b.max + reach))
                     }
                     _ if c.min == DVec3::ZERO && c.max == DVec3::ZERO => info.aabb,
