@@ -652,16 +652,14 @@ fn repeat_limited_claims_hold_for_counts_between_integers() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-// A violation found by these tests, kept as an ignored test so that it reproduces
-// (`-- --ignored`) and passes once the analysis is fixed.
-
-/// `round`, `onion`, `displace` and `smooth_union` grow their child's box by r, t, |amp| and
-/// k / 4, which holds when the child's field is at least the distance to its box outside it
-/// (an `Exact` child), not for a `Bound` child: `scale3(2, 0.2, 0.2)` of a sphere grows only
-/// 0.1 per unit along X, so `round(0.2)` of it is negative at x = 1.201, outside its box
-/// |x| <= 1.2. Independent of the ranges (constant arguments fail too).
+/// `round`, `onion`, `displace` and `smooth_union` once grew their child's box by r, t, |amp|
+/// and k / 4, which holds when the child's field is at least the distance to its box outside
+/// it (an `Exact` child), not for a `Bound` child: `scale3(2, 0.2, 0.2)` of a sphere grows
+/// only 0.1 per unit along X, so `round(0.2)` of it was negative at x = 1.201, outside its box
+/// |x| <= 1.2. Boxes now grow by the offset over the child's growth (`ShapeInfo::growth`);
+/// this holds them around slow-growing bounds: a stretched sphere, an ellipsoid, a triangular
+/// prism, an intersection, an elongated box away from the origin.
 #[test]
-#[ignore = "analysis bug: boxes grown by a distance around a Bound child are too small"]
 fn boxes_grown_around_a_bound_child_hold() {
     let needle = || sphere(0.5).scale3(vec3(2.0, 0.2, 0.2));
     let cases: Vec<(&str, Shape)> = vec![
@@ -679,6 +677,21 @@ fn boxes_grown_around_a_bound_child_hold() {
                 needle(),
                 needle().translate(vec3(0.0, 0.05, 0.0)),
             ),
+        ),
+        (
+            "ellipsoid",
+            ellipsoid(vec3(1.5, param_in("ry", 0.2, 0.1..=0.4), 0.3)).round(0.25),
+        ),
+        ("tri_prism", tri_prism(vec2(0.6, 0.3)).onion(0.15)),
+        (
+            "intersection",
+            (box3(vec3(0.5, 0.5, 0.5)) & sphere(0.6).translate(vec3(0.4, 0.4, 0.4))).round(0.2),
+        ),
+        (
+            "elongated",
+            box3(vec3(0.1, 0.1, 0.1))
+                .translate(vec3(0.6, 0.6, 0.6))
+                .elongate(vec3(0.2, 0.3, 0.25)),
         ),
     ];
     let mut failures = Vec::new();

@@ -43,6 +43,26 @@
 //! - displacement adds g = a sin(fx) sin(fy) sin(fz), whose gradient norm is at most |a f|
 //!   (the sum of squared partials is multilinear in sin^2 and peaks at 1 on a vertex of the
 //!   cube): L = L_child + |a f|.
+//!
+//! **Boxes and growth.** Outside its box a field is at least `growth` times the distance to
+//! the box: G = 1 for an exact field (the surface lies in the box). A lemma used twice: for a
+//! point p outside a box B grown by e on every side (B_e), dist(p, B) >= dist(p, B_e) + e
+//! (the offsets from B are those from B_e plus e on every axis where p is beyond B_e, and one
+//! such axis exists). Hence:
+//! - offsets `round(r)`, `onion(t)`, `displace(a, ..)` and the smooth union's k/4 lower the
+//!   field by at most e (r, t, |a|, k/4): it stays positive outside the box grown by e / G,
+//!   with the same G, by the lemma. (Growing by e alone, as if every child were exact, fails
+//!   around a bound child: a `scale3`d sphere grows slowly.)
+//! - the ellipsoid `(|p / r| - 1) min(r)`: with u = p / r, |u| - 1 >= |(|u| - 1)+| (the lemma
+//!   with B the unit cube, e = 1) and dist(p, box) <= max(r) |(|u| - 1)+|: G = min(r) / max(r).
+//!   The triangular prism is a max of unit-normal planes; its worst corner (two faces at 120°
+//!   and an end cap) gives 0.447: G = 0.4.
+//! - `scale3(v)`: dist(p / v, B) >= dist(p, vB) / max(v): G times min(v) / max(v).
+//! - union, xor and smooth union take the least G over the hull; an intersection of n boxes
+//!   is within sqrt(n) max_k dist(p, B_k) of p (its per-axis offsets are the largest of the
+//!   boxes'), so G / sqrt(n); a subtraction keeps its first operand's G.
+//! - isometries, uniform scale, mirroring, repetition, elongation, twist and bend move the
+//!   box with the space: G stays.
 
 use glam::DVec3;
 
@@ -147,6 +167,9 @@ pub struct ShapeInfo {
     pub aabb: Option<Aabb>,
     /// Whether the field is mirror-symmetric across the plane x = 0 (y = 0, z = 0).
     pub symmetric: [bool; 3],
+    /// Outside `aabb`, the field is at least `growth` times the distance to it: 1 for an exact
+    /// field, less for some bounds (see the module notes).
+    pub growth: f64,
 }
 
 impl ShapeInfo {
@@ -160,6 +183,17 @@ impl ShapeInfo {
             lipschitz: 1.0,
             aabb,
             symmetric,
+            growth: 1.0,
+        }
+    }
+
+    /// The box grown by `by` on every side for a field lowered by at most `by`: by `by` over
+    /// the growth (unbounded where the growth is not known).
+    pub(crate) fn offset_box(&self, by: f64) -> Option<Aabb> {
+        match self.aabb {
+            Some(b) if by == 0.0 || b.is_empty() => Some(b),
+            Some(b) if self.growth > 0.0 => Some(b.expand(by / self.growth)),
+            _ => None,
         }
     }
 
@@ -190,6 +224,7 @@ impl ShapeInfo {
             lipschitz: children.iter().map(|c| c.lipschitz).fold(0.0, f64::max),
             aabb,
             symmetric: [0, 1, 2].map(|i| children.iter().all(|c| c.symmetric[i])),
+            growth: children.iter().map(|c| c.growth).fold(1.0, f64::min),
         }
         .settle()
     }

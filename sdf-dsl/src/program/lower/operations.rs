@@ -169,20 +169,18 @@ impl<'c> Lowerer<'c> {
                 } else {
                     intersect_all(boxes())
                 };
-                lowered(
-                    dist,
-                    color,
-                    ShapeInfo::combine(&infos, Exactness::Bound, aabb),
-                )
+                let mut info = ShapeInfo::combine(&infos, Exactness::Bound, aabb);
+                if !union {
+                    info.growth /= (kids.len() as f64).sqrt();
+                }
+                lowered(dist, color, info)
             }
             Subtract => {
                 let nb = -d(1);
                 let color = cx.select(d(0).lt(nb), c(1), c(0));
-                lowered(
-                    d(0).max(nb),
-                    color,
-                    ShapeInfo::combine(&infos, Exactness::Bound, infos[0].aabb),
-                )
+                let mut info = ShapeInfo::combine(&infos, Exactness::Bound, infos[0].aabb);
+                info.growth = infos[0].growth;
+                lowered(d(0).max(nb), color, info)
             }
             Xor => {
                 let near = d(1).lt(d(0));
@@ -193,29 +191,28 @@ impl<'c> Lowerer<'c> {
             SmoothUnion { k } | SmoothIntersect { k } | SmoothSubtract { k } => {
                 let (k, kv) = self.arg(k, Rule::Positive, "blend radius", op)?;
                 let (a, b) = (d(0), d(1));
-                let (dist, color, aabb) = match op {
+                // The smooth union reads at most k/4 below the union; the smooth intersection
+                // and subtraction read no lower than their sharp forms.
+                let mut info = ShapeInfo::combine(&infos, Exactness::Bound, None);
+                let (dist, color) = match op {
                     SmoothUnion { .. } => {
-                        let (dist, color) = smooth_min(k, a, b, c(0), c(1));
-                        (
-                            dist,
-                            color,
-                            hull_all(boxes()).map(|b| b.expand(kv.hi / 4.0)),
-                        )
+                        info.aabb = hull_all(boxes());
+                        info.aabb = info.offset_box(kv.hi / 4.0);
+                        smooth_min(k, a, b, c(0), c(1))
                     }
                     SmoothIntersect { .. } => {
+                        info.aabb = intersect_all(boxes());
+                        info.growth /= 2f64.sqrt();
                         let (dist, color) = smooth_min(k, -a, -b, c(0), c(1));
-                        (-dist, color, intersect_all(boxes()))
+                        (-dist, color)
                     }
                     _ => {
+                        (info.aabb, info.growth) = (infos[0].aabb, infos[0].growth);
                         let (dist, color) = smooth_min(k, -a, b, c(0), c(1));
-                        (-dist, color, infos[0].aabb)
+                        (-dist, color)
                     }
                 };
-                lowered(
-                    dist,
-                    color,
-                    ShapeInfo::combine(&infos, Exactness::Bound, aabb),
-                )
+                lowered(dist, color, info)
             }
             Translate { v } => {
                 // The box moves by every offset the parameters allow: a Minkowski sum.
@@ -277,6 +274,7 @@ impl<'c> Lowerer<'c> {
                     b.map_corners(|q| q * fv.min)
                         .hull(b.map_corners(|q| q * fv.max))
                 });
+                info.growth *= fv.min.min_element() / fv.max.max_element();
                 info.exactness = info.exactness.max(Exactness::Bound);
                 unary(d(0) * f.min_comp(), info.settle())
             }
@@ -332,7 +330,13 @@ impl<'c> Lowerer<'c> {
                 let q = p.abs() - h;
                 let mut info = child.expect("one child");
                 let hv = hv.max;
+                // Outside the grown box the added term min(max_i(|p_i| - h_i), 0) is 0 where
+                // the child's box holds the origin; elsewhere it reads down to -min(h).
+                let holds_origin = info.aabb.is_some_and(|b| b.contains(DVec3::ZERO));
                 info.aabb = info.aabb.map(|b| Aabb::new(b.min - hv, b.max + hv));
+                if !holds_origin {
+                    info.aabb = info.offset_box(hv.min_element());
+                }
                 let symmetric = (0..3).all(|i| hv[i] == 0.0 || info.symmetric[i]);
                 if !symmetric {
                     info.exactness = info.exactness.max(Exactness::Bound);
@@ -343,13 +347,13 @@ impl<'c> Lowerer<'c> {
             Round { r } => {
                 let (r, rv) = self.arg(r, Rule::NonNegative, "radius", op)?;
                 let mut info = child.expect("one child");
-                info.aabb = info.aabb.map(|b| b.expand(rv.hi));
+                info.aabb = info.offset_box(rv.hi);
                 unary(d(0) - r, info)
             }
             Onion { t } => {
                 let (t, tv) = self.arg(t, Rule::Positive, "thickness", op)?;
                 let mut info = child.expect("one child");
-                info.aabb = info.aabb.map(|b| b.expand(tv.hi));
+                info.aabb = info.offset_box(tv.hi);
                 unary(d(0).abs() - t, info)
             }
             Twist { k } | Bend { k } => {
@@ -394,7 +398,7 @@ impl<'c> Lowerer<'c> {
                 let g = a * (f * p.x()).sin() * (f * p.y()).sin() * (f * p.z()).sin();
                 let mut info = child.expect("one child");
                 let (av, fv) = (magnitude(av), magnitude(fv));
-                info.aabb = info.aabb.map(|b| b.expand(av));
+                info.aabb = info.offset_box(av);
                 info.lipschitz += av * fv;
                 if av * fv != 0.0 {
                     info.exactness = info.exactness.max(Exactness::Bound);

@@ -265,7 +265,11 @@ impl<'c> Lowerer<'c> {
                     DVec3::new(-0.866_025 * hv[0], -0.5 * hv[0], -hv[1]),
                     DVec3::new(0.866_025 * hv[0], hv[0], hv[1]),
                 );
-                (d, ShapeInfo::primitive(Bound, Some(b), XZ))
+                let info = ShapeInfo {
+                    growth: 0.4,
+                    ..ShapeInfo::primitive(Bound, Some(b), XZ)
+                };
+                (d, info)
             }
             Capsule { a, b, r } => {
                 let (a, av) = self.arg3(a, Rule::Any, "end a", op)?;
@@ -280,10 +284,13 @@ impl<'c> Lowerer<'c> {
             }
             Ellipsoid { radii } => {
                 let (r, rv) = self.arg3(radii, Pos, "radii", op)?;
-                let rv = rv.max;
                 // (|p / r| - 1) min(r): 1-Lipschitz, hence a bound (see the analysis notes).
                 let d = ((p / r).length() - 1.0) * r.min_comp();
-                (d, ShapeInfo::primitive(Bound, Some(sym(rv)), ALL))
+                let info = ShapeInfo {
+                    growth: rv.min.min_element() / rv.max.max_element(),
+                    ..ShapeInfo::primitive(Bound, Some(sym(rv.max)), ALL)
+                };
+                (d, info)
             }
             Octahedron { s: size } => {
                 let (sz, sv) = self.arg(size, Pos, "size", op)?;
