@@ -1,7 +1,9 @@
 //! The raymarch kernel template: every combination of its options, on every scene of the
-//! catalogue, is WGSL that naga validates, and prints only what the lighting asks for.
+//! catalogue, is WGSL that naga validates, and prints only what the lighting asks for; a few
+//! variants and the point sampler are snapshots (`snapshots/kernel@*.snap`), so that a change
+//! in the printed kernel shows in review.
 
-use sdf_codegen::kernel::{KernelOptions, Stage, emit_kernel};
+use sdf_codegen::kernel::{KernelOptions, Stage, emit_kernel, emit_sampler};
 use sdf_dsl::march::{Lighting, Method, NormalMethod, Shading, Shadows};
 use sdf_tests::catalogue;
 
@@ -62,8 +64,74 @@ fn every_scene_of_the_catalogue_gives_a_valid_kernel() {
         stage: Stage::Compute,
     };
     for case in catalogue::all() {
-        emit_kernel(&case.program(), &options).unwrap_or_else(|e| panic!("{}: {e}", case.name));
+        let program = case.program();
+        emit_kernel(&program, &options).unwrap_or_else(|e| panic!("{}: {e}", case.name));
+        emit_sampler(&program).unwrap_or_else(|e| panic!("{} (sampler): {e}", case.name));
     }
+}
+
+fn case(name: &str) -> sdf_dsl::Program {
+    catalogue::all()
+        .into_iter()
+        .find(|c| c.name == name)
+        .unwrap_or_else(|| panic!("the catalogue has {name}"))
+        .program()
+}
+
+#[test]
+fn snapshots_of_kernel_variants() {
+    let shaded = |normals, shadows, occlusion| Lighting {
+        shading: Shading::Shaded,
+        normals,
+        shadows,
+        occlusion,
+    };
+    let basic = Lighting {
+        shading: Shading::Basic,
+        ..Lighting::default()
+    };
+    let variants = [
+        ("compute_default", "sphere", KernelOptions::default()),
+        (
+            "compute_basic_sphere",
+            "sphere",
+            KernelOptions {
+                lighting: basic,
+                method: Method::Sphere,
+                stage: Stage::Compute,
+            },
+        ),
+        (
+            "trace_relaxed_tetrahedron_hard",
+            "sphere",
+            KernelOptions {
+                lighting: shaded(NormalMethod::Tetrahedron, Shadows::Hard, false),
+                method: Method::Relaxed,
+                stage: Stage::Trace,
+            },
+        ),
+        (
+            "fragment_gradient_soft_occlusion",
+            "param",
+            KernelOptions {
+                lighting: shaded(NormalMethod::Gradient, Shadows::Soft, true),
+                method: Method::Adaptive,
+                stage: Stage::Fragment,
+            },
+        ),
+    ];
+    for (variant, scene, options) in variants {
+        let source = emit_kernel(&case(scene), &options)
+            .unwrap_or_else(|e| panic!("{variant}: {e}"))
+            .source;
+        insta::with_settings!({ snapshot_suffix => variant, prepend_module_to_snapshot => false, description => format!("{scene}: {options:?}") }, {
+            insta::assert_snapshot!("kernel", source);
+        });
+    }
+    let sampler = emit_sampler(&case("param")).expect("emits").source;
+    insta::with_settings!({ snapshot_suffix => "sampler", prepend_module_to_snapshot => false, description => "param" }, {
+        insta::assert_snapshot!("kernel", sampler);
+    });
 }
 
 #[test]
@@ -98,4 +166,9 @@ fn the_kernel_holds_only_what_the_lighting_needs() {
     }
     // The basic kernel has no normal step, so 0.001 could only be a baked-in epsilon.
     assert!(!basic.source.contains("0.001"), "epsilon is not baked in");
+    // The prelude declares the constants the kernel names, and no others.
+    assert!(shaded.source.contains("const NORMAL_STEP: f32 = 0.001;"));
+    for absent in ["NORMAL_STEP", "SOFT_SHADOW_K", "AO_SAMPLES", "OMEGA:"] {
+        assert!(!basic.source.contains(absent), "basic holds {absent}");
+    }
 }

@@ -1,16 +1,149 @@
-//! The byte layouts the kernel shares with its host: the `Frame` uniform going in, the
-//! `Pixel` records and the trace record coming out. WGSL aligns `vec3<f32>` to 16 bytes;
-//! every struct here is laid out so that a `vec3` is followed by one 4-byte scalar.
+//! The byte layouts the kernel shares with its host, as `#[repr(C)]` [`Pod`] structs: the
+//! [`Frame`] uniform going in, the [`Pixel`] records and the trace record ([`TraceHeader`],
+//! then [`TraceSample`]s) coming out, and the trace stage's [`TraceRayUniform`].
+//!
+//! WGSL aligns `vec3<f32>` to 16 bytes and rounds a struct up to its alignment; the structs
+//! here spell that padding out as private fields, so that they have no implicit padding
+//! (which `Pod` forbids) and their size is the WGSL struct's. The tests below compare every
+//! member's offset and size, and every struct's size, with naga's layout of the validated
+//! kernel. The bytes are the host's (little-endian on every GPU host wgpu runs on).
 
+use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
-use sdf_dsl::march::{Marching, Outcome, Pixel, Ray, Sample, Trace, View};
+use sdf_dsl::march::{self, Marching, Outcome, Ray, Sample, Trace, View};
 
-/// `struct Frame` (see the kernel's header comment for the fields).
-pub const FRAME_SIZE: usize = 96;
-/// `struct Pixel`: colour, t, normal, outcome, steps, evaluations, padding to 16 bytes.
-pub const PIXEL_SIZE: usize = 48;
-/// `struct TraceOut` before its `samples` array of `vec2<f32>` (t, d).
-pub const TRACE_HEADER_SIZE: usize = 48;
+/// `size_of::<Frame>()`: 96 bytes.
+pub const FRAME_SIZE: usize = size_of::<Frame>();
+/// `size_of::<Pixel>()`: 48 bytes.
+pub const PIXEL_SIZE: usize = size_of::<Pixel>();
+/// `size_of::<TraceHeader>()`: where the trace record's samples start (48 bytes).
+pub const TRACE_HEADER_SIZE: usize = size_of::<TraceHeader>();
+
+/// WGSL `struct Frame`, at group 0, binding 0 of every stage: the camera, the light, the
+/// resolution, the tile and the marching settings.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Frame {
+    pub camera: [f32; 3],
+    pub zoom: f32,
+    pub look_at: [f32; 3],
+    pub epsilon: f32,
+    /// Towards the light, unit length.
+    pub light: [f32; 3],
+    pub max_dist: f32,
+    pub resolution: [u32; 2],
+    pub tile_origin: [u32; 2],
+    pub tile_size: [u32; 2],
+    pub max_steps: u32,
+    /// [`Marching::step_scale`].
+    pub step_scale: f32,
+    /// [`Marching::threshold_slope`].
+    pub threshold_slope: f32,
+    _pad: [u32; 3],
+}
+
+impl Frame {
+    /// The frame for one tile of `view`, marched as `marching` says.
+    pub fn new(view: &View, marching: &Marching, tile: Tile) -> Frame {
+        let s = &view.settings;
+        Frame {
+            camera: view.camera.position.to_array(),
+            zoom: view.camera.zoom,
+            look_at: view.camera.look_at.to_array(),
+            epsilon: s.epsilon,
+            light: view.light_dir().to_array(),
+            max_dist: s.max_dist,
+            resolution: [view.width, view.height],
+            tile_origin: tile.origin,
+            tile_size: tile.size,
+            max_steps: s.max_steps,
+            step_scale: marching.step_scale,
+            threshold_slope: marching.threshold_slope,
+            _pad: [0; 3],
+        }
+    }
+}
+
+/// WGSL `struct Pixel`: one pixel of the compute stage's output, row by row over the tile.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Pixel {
+    pub color: [f32; 3],
+    pub t: f32,
+    pub normal: [f32; 3],
+    /// [`Outcome::code`].
+    pub outcome: u32,
+    /// Marching steps.
+    pub steps: u32,
+    /// Every evaluation of the scene.
+    pub evaluations: u32,
+    _pad: [u32; 2],
+}
+
+impl Pixel {
+    /// The record as the CPU mirror's pixel.
+    pub fn decode(&self) -> Result<march::Pixel<f32>, BadOutcome> {
+        Ok(march::Pixel {
+            color: Vec3::from_array(self.color),
+            ray: Ray {
+                outcome: outcome(self.outcome)?,
+                t: self.t,
+                steps: self.steps,
+            },
+            normal: Vec3::from_array(self.normal),
+            evaluations: self.evaluations,
+        })
+    }
+}
+
+/// WGSL `struct TraceOut` before its `samples` array: how the traced ray ended, and the ray.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TraceHeader {
+    /// [`Outcome::code`].
+    pub outcome: u32,
+    pub steps: u32,
+    pub t: f32,
+    _pad0: u32,
+    pub origin: [f32; 3],
+    _pad1: u32,
+    pub dir: [f32; 3],
+    _pad2: u32,
+}
+
+/// One element of `TraceOut.samples`, a `vec2<f32>`: where the ray was and what it read.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TraceSample {
+    pub t: f32,
+    pub d: f32,
+}
+
+/// WGSL `struct TraceRay`, the trace stage's uniform at group 0, binding 2: an explicit ray,
+/// or (`from_pixel` 1) the ray of pixel `frame.tile_origin`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TraceRayUniform {
+    pub origin: [f32; 3],
+    pub from_pixel: u32,
+    pub dir: [f32; 3],
+    _pad: u32,
+}
+
+impl TraceRayUniform {
+    pub fn new(ray: TraceRay) -> TraceRayUniform {
+        let (origin, dir, from_pixel) = match ray {
+            TraceRay::Pixel(..) => (Vec3::ZERO, Vec3::ZERO, 1),
+            TraceRay::Ray { origin, dir } => (origin, dir, 0),
+        };
+        TraceRayUniform {
+            origin: origin.to_array(),
+            from_pixel,
+            dir: dir.to_array(),
+            _pad: 0,
+        }
+    }
+}
 
 /// The pixels one dispatch covers: `size` pixels from `origin` (the top-left one).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -26,71 +159,15 @@ pub enum TraceRay {
     Ray { origin: Vec3, dir: Vec3 },
 }
 
-struct Writer(Vec<u8>);
-
-impl Writer {
-    fn f32(&mut self, v: f32) -> &mut Self {
-        self.0.extend_from_slice(&v.to_le_bytes());
-        self
-    }
-    fn u32(&mut self, v: u32) -> &mut Self {
-        self.0.extend_from_slice(&v.to_le_bytes());
-        self
-    }
-    fn vec3(&mut self, v: Vec3) -> &mut Self {
-        self.f32(v.x).f32(v.y).f32(v.z)
-    }
-}
-
-/// The `Frame` uniform for one tile of `view`, marched as `marching` says.
+/// The bytes of [`Frame::new`].
 pub fn frame_bytes(view: &View, marching: &Marching, tile: Tile) -> Vec<u8> {
-    let mut w = Writer(Vec::with_capacity(FRAME_SIZE));
-    let s = &view.settings;
-    w.vec3(view.camera.position)
-        .f32(view.camera.zoom)
-        .vec3(view.camera.look_at)
-        .f32(s.epsilon)
-        .vec3(view.light_dir())
-        .f32(s.max_dist)
-        .u32(view.width)
-        .u32(view.height)
-        .u32(tile.origin[0])
-        .u32(tile.origin[1])
-        .u32(tile.size[0])
-        .u32(tile.size[1])
-        .u32(s.max_steps)
-        .f32(marching.step_scale)
-        .f32(marching.threshold_slope)
-        .u32(0)
-        .u32(0)
-        .u32(0);
-    debug_assert_eq!(w.0.len(), FRAME_SIZE);
-    w.0
+    bytemuck::bytes_of(&Frame::new(view, marching, tile)).to_vec()
 }
 
-/// The trace kernel's `TraceRay` uniform (32 bytes). For [`TraceRay::Pixel`] the pixel is the
-/// frame's tile origin.
+/// The bytes of [`TraceRayUniform::new`]. For [`TraceRay::Pixel`] the pixel is the frame's
+/// tile origin.
 pub fn trace_ray_bytes(ray: TraceRay) -> Vec<u8> {
-    let mut w = Writer(Vec::with_capacity(32));
-    match ray {
-        TraceRay::Pixel(..) => w.vec3(Vec3::ZERO).u32(1).vec3(Vec3::ZERO).u32(0),
-        TraceRay::Ray { origin, dir } => w.vec3(origin).u32(0).vec3(dir).u32(0),
-    };
-    w.0
-}
-
-fn f32_at(b: &[u8], offset: usize) -> f32 {
-    f32::from_le_bytes(b[offset..offset + 4].try_into().expect("4 bytes"))
-}
-fn u32_at(b: &[u8], offset: usize) -> u32 {
-    u32::from_le_bytes(b[offset..offset + 4].try_into().expect("4 bytes"))
-}
-fn vec3_at(b: &[u8], offset: usize) -> Vec3 {
-    Vec3::new(
-        f32_at(b, offset),
-        f32_at(b, offset + 4),
-        f32_at(b, offset + 8),
-    )
+    bytemuck::bytes_of(&TraceRayUniform::new(ray)).to_vec()
 }
 
 /// Why the kernel's output could not be read.
@@ -98,46 +175,235 @@ fn vec3_at(b: &[u8], offset: usize) -> Vec3 {
 #[error("the kernel wrote an outcome code {0}, which is none of hit (0), miss (1), limit (2)")]
 pub struct BadOutcome(pub u32);
 
-/// The `Pixel` records of a tile, in order.
-pub fn decode_pixels(bytes: &[u8]) -> Result<Vec<Pixel<f32>>, BadOutcome> {
+fn outcome(code: u32) -> Result<Outcome, BadOutcome> {
+    Outcome::from_code(code).ok_or(BadOutcome(code))
+}
+
+/// The `Pixel` records of a tile, in order (the bytes need not be aligned).
+pub fn decode_pixels(bytes: &[u8]) -> Result<Vec<march::Pixel<f32>>, BadOutcome> {
     bytes
         .chunks_exact(PIXEL_SIZE)
-        .map(|b| {
-            let code = u32_at(b, 28);
-            Ok(Pixel {
-                color: vec3_at(b, 0),
-                ray: Ray {
-                    outcome: Outcome::from_code(code).ok_or(BadOutcome(code))?,
-                    t: f32_at(b, 12),
-                    steps: u32_at(b, 32),
-                },
-                normal: vec3_at(b, 16),
-                evaluations: u32_at(b, 36),
-            })
-        })
+        .map(|b| bytemuck::pod_read_unaligned::<Pixel>(b).decode())
         .collect()
 }
 
-/// The trace record: the ray, how it ended and its samples.
+/// The trace record: the ray, how it ended and its samples (the bytes need not be aligned;
+/// there must be at least [`TRACE_HEADER_SIZE`] of them).
 pub fn decode_trace(bytes: &[u8]) -> Result<Trace<f32>, BadOutcome> {
-    let code = u32_at(bytes, 0);
+    let (header, samples) = bytes.split_at(TRACE_HEADER_SIZE);
+    let header: TraceHeader = bytemuck::pod_read_unaligned(header);
     let ray = Ray {
-        outcome: Outcome::from_code(code).ok_or(BadOutcome(code))?,
-        steps: u32_at(bytes, 4),
-        t: f32_at(bytes, 8),
+        outcome: outcome(header.outcome)?,
+        steps: header.steps,
+        t: header.t,
     };
-    let samples = bytes[TRACE_HEADER_SIZE..]
-        .chunks_exact(8)
+    let samples = samples
+        .chunks_exact(size_of::<TraceSample>())
         .take(ray.steps as usize)
-        .map(|b| Sample {
-            t: f32_at(b, 0),
-            d: f32_at(b, 4),
+        .map(|b| {
+            let s: TraceSample = bytemuck::pod_read_unaligned(b);
+            Sample { t: s.t, d: s.d }
         })
         .collect();
     Ok(Trace {
-        origin: vec3_at(bytes, 16),
-        dir: vec3_at(bytes, 32),
+        origin: Vec3::from_array(header.origin),
+        dir: Vec3::from_array(header.dir),
         ray,
         samples,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use std::mem::{offset_of, size_of_val};
+
+    use naga::proc::Layouter;
+    use naga::{ArraySize, Module, TypeInner};
+    use sdf_dsl::march::Lighting;
+
+    use super::*;
+    use crate::kernel::{KernelOptions, Stage, emit_kernel};
+
+    /// (name, offset, size) of each member.
+    type Members = Vec<(String, u32, u32)>;
+
+    /// The members of `$ty` named (its padding left out), and its size.
+    macro_rules! rust_layout {
+        ($ty:ty { $($field:ident),* $(,)? }) => {{
+            let zero = <$ty as Zeroable>::zeroed();
+            let members: Members = vec![$((
+                stringify!($field).to_string(),
+                offset_of!($ty, $field) as u32,
+                size_of_val(&zero.$field) as u32,
+            )),*];
+            (members, size_of::<$ty>() as u32)
+        }};
+    }
+
+    /// The members of WGSL struct `name` in `module` as naga lays them out, and its size.
+    fn wgsl_layout(module: &Module, name: &str) -> (Members, u32) {
+        let mut layouter = Layouter::default();
+        layouter
+            .update(module.to_ctx())
+            .expect("the kernel lays out");
+        let (handle, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("the kernel declares struct {name}"));
+        let TypeInner::Struct { members, span } = &ty.inner else {
+            panic!("{name} is a struct");
+        };
+        assert_eq!(layouter[handle].size, *span, "{name}");
+        let members = members
+            .iter()
+            .map(|m| {
+                let name = m.name.clone().expect("members are named");
+                (name, m.offset, layouter[m.ty].size)
+            })
+            .collect();
+        (members, *span)
+    }
+
+    fn module(stage: Stage) -> Module {
+        let program = sdf_dsl::lower(&sdf_dsl::prelude::sphere(1.0)).expect("lowers");
+        let options = KernelOptions {
+            stage,
+            lighting: Lighting::default(),
+            ..KernelOptions::default()
+        };
+        emit_kernel(&program, &options).expect("emits").module
+    }
+
+    #[test]
+    fn frame_and_pixel_are_laid_out_as_in_the_kernel() {
+        for stage in [Stage::Compute, Stage::Fragment] {
+            let m = module(stage);
+            let frame = rust_layout!(Frame {
+                camera,
+                zoom,
+                look_at,
+                epsilon,
+                light,
+                max_dist,
+                resolution,
+                tile_origin,
+                tile_size,
+                max_steps,
+                step_scale,
+                threshold_slope,
+            });
+            assert_eq!(frame, wgsl_layout(&m, "Frame"), "{stage:?}");
+            assert_eq!(frame.1 as usize, FRAME_SIZE);
+            let pixel = rust_layout!(Pixel {
+                color,
+                t,
+                normal,
+                outcome,
+                steps,
+                evaluations,
+            });
+            assert_eq!(pixel, wgsl_layout(&m, "Pixel"), "{stage:?}");
+            assert_eq!(pixel.1 as usize, PIXEL_SIZE);
+        }
+    }
+
+    #[test]
+    fn the_trace_records_are_laid_out_as_in_the_kernel() {
+        let m = module(Stage::Trace);
+        let frame = rust_layout!(Frame {
+            camera,
+            zoom,
+            look_at,
+            epsilon,
+            light,
+            max_dist,
+            resolution,
+            tile_origin,
+            tile_size,
+            max_steps,
+            step_scale,
+            threshold_slope,
+        });
+        assert_eq!(frame, wgsl_layout(&m, "Frame"));
+        let ray = rust_layout!(TraceRayUniform {
+            origin,
+            from_pixel,
+            dir
+        });
+        assert_eq!(ray, wgsl_layout(&m, "TraceRay"));
+        // TraceOut is the header, then the samples from the header's size on.
+        let (mut out, _) = wgsl_layout(&m, "TraceOut");
+        let (name, samples_at, _) = out.pop().expect("TraceOut has members");
+        assert_eq!(name, "samples");
+        let (header, size) = rust_layout!(TraceHeader {
+            outcome,
+            steps,
+            t,
+            origin,
+            dir
+        });
+        assert_eq!(header, out);
+        assert_eq!(samples_at, size);
+        assert_eq!(size as usize, TRACE_HEADER_SIZE);
+        let samples = m
+            .types
+            .iter()
+            .find_map(|(_, t)| match t.inner {
+                TypeInner::Array {
+                    size: ArraySize::Dynamic,
+                    stride,
+                    ..
+                } => Some(stride),
+                _ => None,
+            })
+            .expect("the samples are a runtime-sized array");
+        assert_eq!(samples as usize, size_of::<TraceSample>());
+        assert_eq!(
+            rust_layout!(TraceSample { t, d }).0,
+            [("t".to_string(), 0, 4), ("d".to_string(), 4, 4)]
+        );
+    }
+
+    #[test]
+    fn records_round_trip() {
+        let view = View::sized(8, 6);
+        let marching = Marching::new(
+            &sdf_dsl::lower(&sdf_dsl::prelude::sphere(1.0)).expect("lowers"),
+            &view,
+        );
+        let tile = Tile {
+            origin: [2, 3],
+            size: [4, 1],
+        };
+        let bytes = frame_bytes(&view, &marching, tile);
+        assert_eq!(bytes.len(), FRAME_SIZE);
+        let frame: Frame = bytemuck::pod_read_unaligned(&bytes);
+        assert_eq!(frame.resolution, [8, 6]);
+        assert_eq!(frame.tile_origin, [2, 3]);
+        assert_eq!(frame.max_steps, view.settings.max_steps);
+        // Unaligned input decodes, and an unknown outcome is an error.
+        let record = Pixel {
+            color: [0.5, 0.25, 1.0],
+            t: 2.0,
+            normal: [0.0, 1.0, 0.0],
+            outcome: Outcome::Limit.code(),
+            steps: 7,
+            evaluations: 9,
+            _pad: [0; 2],
+        };
+        let mut bytes = vec![0u8];
+        bytes.extend_from_slice(bytemuck::bytes_of(&record));
+        let pixel = decode_pixels(&bytes[1..]).expect("decodes")[0];
+        assert_eq!(pixel.ray.outcome, Outcome::Limit);
+        assert_eq!(
+            (pixel.ray.t, pixel.ray.steps, pixel.evaluations),
+            (2.0, 7, 9)
+        );
+        let bad = Pixel {
+            outcome: 5,
+            ..record
+        };
+        assert_eq!(decode_pixels(bytemuck::bytes_of(&bad)), Err(BadOutcome(5)));
+    }
 }

@@ -9,13 +9,20 @@
 //! Every division and square root is guarded (`safe_normalize`, `max(t, epsilon)`): WGSL lets
 //! implementations assume that no value is NaN or infinite, so non-finite values are found on
 //! the CPU after readback, never tested for in the shader.
+//!
+//! The kernel's static parts are the `.wgsl` files of this module, composed by option in
+//! `template.rs` after a `const` prelude printed from `sdf_dsl::march::constants`; the byte
+//! layouts it shares with the host are the `Pod` structs of `layout.rs`. The point sampler
+//! ([`emit_sampler`]) is here too. Every kernel comes with the `naga::Module` that validated
+//! it, which the host hands to wgpu as it is.
 
 mod layout;
 mod template;
 
 pub use layout::{
-    BadOutcome, FRAME_SIZE, PIXEL_SIZE, TRACE_HEADER_SIZE, Tile, TraceRay, decode_pixels,
-    decode_trace, frame_bytes, trace_ray_bytes,
+    BadOutcome, FRAME_SIZE, Frame, PIXEL_SIZE, Pixel, TRACE_HEADER_SIZE, Tile, TraceHeader,
+    TraceRay, TraceRayUniform, TraceSample, decode_pixels, decode_trace, frame_bytes,
+    trace_ray_bytes,
 };
 
 use sdf_dsl::Program;
@@ -26,6 +33,13 @@ use crate::{CodegenError, validate_wgsl};
 
 /// The threads of one workgroup, as (x, y): one thread per pixel.
 pub const WORKGROUP: [u32; 2] = [8, 8];
+
+/// The point sampler's threads per workgroup, one per point.
+pub const SAMPLE_WORKGROUP: u32 = 64;
+/// The point sampler's workgroups per row of its two-dimensional dispatch (the limit per
+/// dimension is 65,535): point `i` is thread `i % (SAMPLE_ROW * SAMPLE_WORKGROUP)` of row
+/// `i / (SAMPLE_ROW * SAMPLE_WORKGROUP)`.
+pub const SAMPLE_ROW: u32 = 1024;
 
 /// Which shader to print around the scene.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -49,7 +63,7 @@ pub struct KernelOptions {
 }
 
 /// A validated kernel and what its host needs to know.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone)]
 pub struct Kernel {
     pub source: String,
     /// The entry point (`main` for compute stages; `vs_main` for the fragment stage's vertex
@@ -57,6 +71,26 @@ pub struct Kernel {
     pub entry: &'static str,
     /// The scene's functions inside it (with their parameter uniform, if any).
     pub scene: SceneWgsl,
+    /// `source` as naga parsed and validated it: what wgpu compiles
+    /// (`wgpu::ShaderSource::Naga`), so that the text is not parsed again.
+    pub module: naga::Module,
+}
+
+impl std::fmt::Debug for Kernel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Kernel")
+            .field("source", &self.source)
+            .field("entry", &self.entry)
+            .field("scene", &self.scene)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Kernels are equal when their text is (the module is parsed from it).
+impl PartialEq for Kernel {
+    fn eq(&self, other: &Kernel) -> bool {
+        (&self.source, self.entry, &self.scene) == (&other.source, other.entry, &other.scene)
+    }
 }
 
 /// Prints the raymarch kernel of `program` and validates it with naga.
@@ -70,7 +104,7 @@ pub fn emit_kernel(program: &Program, options: &KernelOptions) -> Result<Kernel,
         },
     )?;
     let source = template::kernel(&scene, options);
-    validate_wgsl(&source)?;
+    let module = validate_wgsl(&source)?;
     Ok(Kernel {
         source,
         entry: match options.stage {
@@ -78,5 +112,28 @@ pub fn emit_kernel(program: &Program, options: &KernelOptions) -> Result<Kernel,
             Stage::Compute | Stage::Trace => "main",
         },
         scene,
+        module,
+    })
+}
+
+/// Prints the point sampler of `program` and validates it with naga: a compute kernel (entry
+/// point `main`, [`SAMPLE_WORKGROUP`] threads a workgroup, rows of [`SAMPLE_ROW`]
+/// workgroups) writing `distances[i] = sdf(points[i].xyz)`, with `points: array<vec4<f32>>`
+/// at group 0, binding 0 and `distances: array<f32>` at binding 1.
+pub fn emit_sampler(program: &Program) -> Result<Kernel, CodegenError> {
+    let scene = emit_scene(
+        program,
+        &WgslOptions {
+            prefix: "scene_".into(),
+            ..WgslOptions::default()
+        },
+    )?;
+    let source = template::sampler(&scene);
+    let module = validate_wgsl(&source)?;
+    Ok(Kernel {
+        source,
+        entry: "main",
+        scene,
+        module,
     })
 }

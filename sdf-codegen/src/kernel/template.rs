@@ -1,567 +1,337 @@
-//! The kernel's WGSL text around the scene's functions.
+//! The kernel's text: a header, the scene's functions, a `const` prelude printed from
+//! `sdf_dsl::march::constants`, and the static parts, the `.wgsl` files beside this one,
+//! chosen by option.
+//!
+//! The files are WGSL with two kinds of notes for this composer: lines starting `//!` are
+//! about the file and are not printed; a line ending in `//#if tags`, or the lines between
+//! `//#if tags` and `//#endif`, are printed only where every tag holds (`!tag`: where it does
+//! not). The tags are the stage (`compute`, `trace`, `fragment`), the method (`sphere`,
+//! `relaxed`, `adaptive`), the shading (`basic`, `shaded`), `shadows` (hard or soft), `soft`
+//! and `occlusion`. The prelude declares only the constants the composed kernel names.
 
 use std::fmt::Write;
+use std::mem::{offset_of, size_of};
 
+use rustc_hash::FxHashSet;
 use sdf_dsl::march::constants::*;
-use sdf_dsl::march::{Method, NormalMethod, Shading, Shadows, TINY};
+use sdf_dsl::march::{Method, NormalMethod, Outcome, Shading, Shadows};
+use sdf_dsl::program::TINY;
 
-use super::{KernelOptions, Stage, WORKGROUP};
+use super::layout::{Frame, PIXEL_SIZE, TraceHeader, TraceRayUniform};
+use super::{KernelOptions, SAMPLE_ROW, SAMPLE_WORKGROUP, Stage, WORKGROUP};
 use crate::wgsl::{SceneWgsl, literal};
 
-/// The whole kernel: header, scene, shared declarations, the functions the lighting needs,
-/// and the entry point (a tile of pixels, or one recorded ray).
+const FRAME: &str = include_str!("frame.wgsl");
+const MARCH_SPHERE: &str = include_str!("march_sphere.wgsl");
+const MARCH_RELAXED: &str = include_str!("march_relaxed.wgsl");
+const NORMAL_CENTRAL: &str = include_str!("normal_central.wgsl");
+const NORMAL_TETRAHEDRON: &str = include_str!("normal_tetrahedron.wgsl");
+const NORMAL_GRADIENT: &str = include_str!("normal_gradient.wgsl");
+const SHADOW: &str = include_str!("shadow.wgsl");
+const OCCLUSION: &str = include_str!("occlusion.wgsl");
+const PIXEL: &str = include_str!("pixel.wgsl");
+const COMPUTE: &str = include_str!("compute.wgsl");
+const FRAGMENT: &str = include_str!("fragment.wgsl");
+const TRACE: &str = include_str!("trace.wgsl");
+const SAMPLER: &str = include_str!("sampler.wgsl");
+
+/// A constant of the prelude.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Value {
+    F32(f32),
+    U32(u32),
+}
+
+/// Every constant a kernel file may name, in the prelude's order: the pinned ones of
+/// `sdf_dsl::march::constants`, then `TINY`, the outcome codes and the workgroup sizes.
+fn constants() -> Vec<(&'static str, Value)> {
+    macro_rules! list {
+        ($($kind:ident $name:ident = $value:expr),* $(,)?) => {
+            vec![$((stringify!($name), Value::$kind($value))),*]
+        };
+    }
+    list![
+        F32 NORMAL_STEP = NORMAL_STEP,
+        F32 AMBIENT = AMBIENT,
+        F32 DIFFUSE = DIFFUSE,
+        F32 SPECULAR = SPECULAR,
+        F32 SHADOW_OFFSET = SHADOW_OFFSET,
+        F32 SOFT_SHADOW_K = SOFT_SHADOW_K,
+        U32 AO_SAMPLES = AO_SAMPLES,
+        F32 AO_START = AO_START,
+        F32 AO_SPAN = AO_SPAN,
+        F32 AO_FALLOFF = AO_FALLOFF,
+        F32 AO_STRENGTH = AO_STRENGTH,
+        F32 BASIC_FADE = BASIC_FADE,
+        F32 OMEGA = OMEGA,
+        U32 REFINE_STEPS = REFINE_STEPS,
+        F32 REFINE_REACH = REFINE_REACH,
+        F32 REFINE_TOLERANCE = REFINE_TOLERANCE,
+        F32 ADAPTIVE_SAFETY = ADAPTIVE_SAFETY,
+        F32 OMEGA_MAX = OMEGA_MAX,
+        F32 CONE = CONE,
+        F32 CONE_CAP = CONE_CAP,
+        F32 GRAZE_STEP = GRAZE_STEP,
+        F32 TINY = TINY,
+        U32 HIT = Outcome::Hit.code(),
+        U32 MISS = Outcome::Miss.code(),
+        U32 LIMIT = Outcome::Limit.code(),
+        U32 WORKGROUP_X = WORKGROUP[0],
+        U32 WORKGROUP_Y = WORKGROUP[1],
+        U32 SAMPLE_WORKGROUP = SAMPLE_WORKGROUP,
+        U32 SAMPLE_ROW = SAMPLE_ROW,
+    ]
+}
+
+/// The `const` declarations of the constants that `body` names (outside comments).
+fn prelude(body: &str) -> String {
+    let named: FxHashSet<&str> = body
+        .lines()
+        .flat_map(|line| {
+            let code = line.split_once("//").map_or(line, |(code, _)| code);
+            code.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        })
+        .collect();
+    let mut out = String::from(
+        "\n// sdf_dsl::march::constants, sdf_dsl::program::TINY, the outcome codes and the workgroup\n\
+         // size (those this kernel names).\n",
+    );
+    for (name, value) in constants() {
+        if named.contains(name) {
+            match value {
+                Value::F32(v) => writeln!(out, "const {name}: f32 = {};", literal(v)),
+                Value::U32(v) => writeln!(out, "const {name}: u32 = {v}u;"),
+            }
+            .expect("writing to a String");
+        }
+    }
+    out
+}
+
+/// The options as the tags of the `.wgsl` files.
+struct Tags<'a>(&'a KernelOptions);
+
+impl Tags<'_> {
+    fn holds(&self, tag: &str) -> bool {
+        let KernelOptions {
+            lighting,
+            method,
+            stage,
+        } = self.0;
+        match tag {
+            "compute" => *stage == Stage::Compute,
+            "trace" => *stage == Stage::Trace,
+            "fragment" => *stage == Stage::Fragment,
+            "sphere" => *method == Method::Sphere,
+            "relaxed" => *method == Method::Relaxed,
+            "adaptive" => *method == Method::Adaptive,
+            "basic" => lighting.shading == Shading::Basic,
+            "shaded" => lighting.shading == Shading::Shaded,
+            "shadows" => lighting.shadows != Shadows::Off,
+            "soft" => lighting.shadows == Shadows::Soft,
+            "occlusion" => lighting.occlusion,
+            _ => panic!("a kernel file names the unknown tag `{tag}`"),
+        }
+    }
+
+    /// Whether every tag of `tags` holds (`!tag`: does not hold).
+    fn all(&self, tags: &str) -> bool {
+        tags.split_whitespace().all(|t| match t.strip_prefix('!') {
+            Some(t) => !self.holds(t),
+            None => self.holds(t),
+        })
+    }
+}
+
+/// `file` for these tags: its `//!` notes dropped, its `//#if` lines and blocks kept where
+/// their tags hold (the tags removed), after a blank line.
+fn select(file: &str, tags: &Tags) -> String {
+    let mut out = String::with_capacity(file.len() + 1);
+    out.push('\n');
+    // Whether each open block is printed.
+    let mut blocks: Vec<bool> = Vec::new();
+    for line in file.lines() {
+        let trimmed = line.trim_start();
+        if trimmed.starts_with("//!") {
+            continue;
+        }
+        if let Some(condition) = trimmed.strip_prefix("//#if ") {
+            blocks.push(tags.all(condition));
+            continue;
+        }
+        if trimmed == "//#endif" {
+            blocks.pop().expect("an `//#endif` closes an `//#if`");
+            continue;
+        }
+        let (code, printed) = match line.split_once(" //#if ") {
+            Some((code, condition)) => (code.trim_end(), tags.all(condition)),
+            None => (line, true),
+        };
+        if printed && blocks.iter().all(|&b| b) {
+            out.push_str(code);
+            out.push('\n');
+        }
+    }
+    assert!(blocks.is_empty(), "an `//#if` block without `//#endif`");
+    out
+}
+
+/// The whole kernel: header, scene, prelude, the shared declarations, the functions the
+/// lighting needs, and the entry point (a tile of pixels, a fragment, or one recorded ray).
 pub(super) fn kernel(scene: &SceneWgsl, options: &KernelOptions) -> String {
+    debug_assert_eq!(
+        (scene.sdf.as_str(), scene.sdf_color.as_str()),
+        ("scene_sdf", "scene_sdf_color"),
+        "the kernel files call the scene's functions by these names"
+    );
+    let tags = Tags(options);
     let lighting = &options.lighting;
-    let shaded = lighting.shading == Shading::Shaded;
-    let mut k = header(scene, options);
-    k.push_str(&scene.source);
-    k.push_str(&declarations());
-    let trace = options.stage == Stage::Trace;
-    k.push_str(&march(options.method, trace));
-    if shaded {
-        k.push_str(&normal(scene, lighting.normals));
+    let mut files = vec![FRAME];
+    files.push(match options.method {
+        Method::Sphere => MARCH_SPHERE,
+        Method::Relaxed | Method::Adaptive => MARCH_RELAXED,
+    });
+    if lighting.shading == Shading::Shaded {
+        files.push(match lighting.normals {
+            NormalMethod::Central => NORMAL_CENTRAL,
+            NormalMethod::Tetrahedron => NORMAL_TETRAHEDRON,
+            NormalMethod::Gradient => {
+                debug_assert_eq!(scene.sdf_grad.as_deref(), Some("scene_sdf_grad"));
+                NORMAL_GRADIENT
+            }
+        });
         if lighting.shadows != Shadows::Off {
-            k.push_str(&shadow(lighting.shadows));
+            files.push(SHADOW);
         }
         if lighting.occlusion {
-            k.push_str(&occlusion());
+            files.push(OCCLUSION);
         }
     }
     match options.stage {
-        Stage::Trace => k.push_str(TRACE_MAIN),
-        Stage::Compute => {
-            k.push_str(&render_pixel(scene, options));
-            k.push_str(&render_main());
-        }
-        Stage::Fragment => {
-            k.push_str(&render_pixel(scene, options));
-            k.push_str(FRAGMENT_MAIN);
-        }
+        Stage::Compute => files.extend([PIXEL, COMPUTE]),
+        Stage::Fragment => files.extend([PIXEL, FRAGMENT]),
+        Stage::Trace => files.push(TRACE),
     }
+    let body: String = files.iter().map(|f| select(f, &tags)).collect();
+    let mut k = header(scene, options);
+    k.push_str(&scene.source);
+    k.push_str(&prelude(&body));
+    k.push_str(&body);
+    k
+}
+
+/// The point sampler: `distances[i] = scene_sdf(points[i].xyz)`.
+pub(super) fn sampler(scene: &SceneWgsl) -> String {
+    debug_assert_eq!(scene.sdf, "scene_sdf");
+    let body = select(SAMPLER, &Tags(&KernelOptions::default()));
+    let mut k = format!(
+        "// Point sampler generated by sdf-codegen: distances[i] = scene_sdf(points[i].xyz).\n\
+         // Dispatch: n = ceil(points / {SAMPLE_WORKGROUP}) workgroups as (min(n, {SAMPLE_ROW}), \
+         ceil(n / {SAMPLE_ROW})).\n\
+         //\n"
+    );
+    k.push_str(&scene.source);
+    k.push_str(&prelude(&body));
+    k.push_str(&body);
     k
 }
 
 fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
-    let mut h = String::from(
+    let mut h = format!(
         "// Raymarch kernel generated by sdf-codegen (sphere tracing; the method is named at `march`).\n\
          //\n\
          // @group(0) @binding(0) var<uniform> frame: Frame:\n\
-         //   offset  0: camera: vec3<f32>        offset 12: zoom: f32\n\
-         //   offset 16: look_at: vec3<f32>       offset 28: epsilon: f32\n\
-         //   offset 32: light: vec3<f32> (unit)  offset 44: max_dist: f32\n\
-         //   offset 48: resolution: vec2<u32>    offset 56: tile_origin: vec2<u32>\n\
-         //   offset 64: tile_size: vec2<u32>     offset 72: max_steps: u32\n\
-         //   offset 76: step_scale: f32          offset 80: threshold_slope: f32 (96 bytes)\n",
+         //   offset {:>2}: camera: vec3<f32>        offset {}: zoom: f32\n\
+         //   offset {}: look_at: vec3<f32>       offset {}: epsilon: f32\n\
+         //   offset {}: light: vec3<f32> (unit)  offset {}: max_dist: f32\n\
+         //   offset {}: resolution: vec2<u32>    offset {}: tile_origin: vec2<u32>\n\
+         //   offset {}: tile_size: vec2<u32>     offset {}: max_steps: u32\n\
+         //   offset {}: step_scale: f32          offset {}: threshold_slope: f32 ({} bytes)\n",
+        offset_of!(Frame, camera),
+        offset_of!(Frame, zoom),
+        offset_of!(Frame, look_at),
+        offset_of!(Frame, epsilon),
+        offset_of!(Frame, light),
+        offset_of!(Frame, max_dist),
+        offset_of!(Frame, resolution),
+        offset_of!(Frame, tile_origin),
+        offset_of!(Frame, tile_size),
+        offset_of!(Frame, max_steps),
+        offset_of!(Frame, step_scale),
+        offset_of!(Frame, threshold_slope),
+        size_of::<Frame>(),
     );
     match options.stage {
-        Stage::Trace => h.push_str(&format!(
+        Stage::Trace => write!(
+            h,
             "// @group(0) @binding(1) var<storage, read_write> traced: TraceOut: outcome u32 (0 hit,\n\
-             //   1 miss, 2 limit), steps u32, t f32, origin vec3<f32> (offset 16), dir vec3<f32>\n\
-             //   (offset 32), then from offset 48 max_steps + {REFINE_STEPS} samples vec2<f32>(t, d)\n\
-             // @group(0) @binding(2) var<uniform> ray: TraceRay (32 bytes): origin vec3<f32>,\n\
+             //   1 miss, 2 limit), steps u32, t f32, origin vec3<f32> (offset {}), dir vec3<f32>\n\
+             //   (offset {}), then from offset {} max_steps + {REFINE_STEPS} samples vec2<f32>(t, d)\n\
+             // @group(0) @binding(2) var<uniform> ray: TraceRay ({} bytes): origin vec3<f32>,\n\
              //   from_pixel u32 (1: the ray of pixel frame.tile_origin), dir vec3<f32>\n",
-        )),
-        Stage::Fragment => h.push_str(
+            offset_of!(TraceHeader, origin),
+            offset_of!(TraceHeader, dir),
+            size_of::<TraceHeader>(),
+            size_of::<TraceRayUniform>(),
+        ),
+        Stage::Fragment => write!(
+            h,
             "// Entry points: vs_main (vertex: a full-screen triangle from vertex_index 0..3, no\n\
              //   vertex buffers) and fs_main (fragment: the shaded colour, alpha 1, clamped to\n\
              //   [0, 1] without gamma; render to an rgba8unorm target). Set frame.resolution to the\n\
              //   target's size; tile_origin, tile_size are unused.\n",
         ),
-        Stage::Compute => {
-            h.push_str(
+        Stage::Compute => write!(
+            h,
             "// @group(0) @binding(1) var<storage, read_write> pixels: array<Pixel>, one per pixel of\n\
-             //   the tile, row by row (48 bytes each): color vec3<f32>, t f32, normal vec3<f32>,\n\
-             //   outcome u32 (0 hit, 1 miss, 2 limit), steps u32 (marching), evaluations u32 (all)\n",
-        );
-            writeln!(
-                h,
-                "// Dispatch: ceil(tile_size / ({}, {})) workgroups.",
-                WORKGROUP[0], WORKGROUP[1]
-            )
-            .unwrap();
-        }
+             //   the tile, row by row ({PIXEL_SIZE} bytes each): color vec3<f32>, t f32, normal vec3<f32>,\n\
+             //   outcome u32 (0 hit, 1 miss, 2 limit), steps u32 (marching), evaluations u32 (all)\n\
+             // Dispatch: ceil(tile_size / ({}, {})) workgroups.\n",
+            WORKGROUP[0], WORKGROUP[1]
+        ),
     }
+    .expect("writing to a String");
     match &scene.uniforms {
         Some(u) => writeln!(
             h,
             "// @group({}) @binding({}): the scene's parameters (see below).",
             u.group, u.binding
         )
-        .unwrap(),
+        .expect("writing to a String"),
         None => h.push_str("// The scene has no parameters.\n"),
     }
-    h.push_str("//\n");
+    h.push_str(
+        "// The static parts of this kernel are sdf-codegen/src/kernel/*.wgsl; it mirrors\n\
+         // sdf_dsl::march line for line.\n//\n",
+    );
     h
 }
 
-fn declarations() -> String {
-    format!(
-        "
-struct Frame {{
-    camera: vec3<f32>,
-    zoom: f32,
-    look_at: vec3<f32>,
-    epsilon: f32,
-    light: vec3<f32>,
-    max_dist: f32,
-    resolution: vec2<u32>,
-    tile_origin: vec2<u32>,
-    tile_size: vec2<u32>,
-    max_steps: u32,
-    // Distances are multiplied by this before stepping (1 / Lipschitz bound, or 1).
-    step_scale: f32,
-    // The pixel footprint, where the over-relaxed methods start refining:
-    // max(epsilon, min(threshold_slope * t, 100 epsilon)); 0 for the chapter's loop.
-    threshold_slope: f32,
-}}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-@group(0) @binding(0) var<uniform> frame: Frame;
+    #[test]
+    fn tags_select_lines_and_blocks() {
+        let options = KernelOptions {
+            stage: Stage::Trace,
+            method: Method::Relaxed,
+            ..KernelOptions::default()
+        };
+        let file = "//! a note\na\nb //#if trace\nc //#if !trace\n  //#if adaptive\nd\n  //#endif\n//#if relaxed trace\ne\n//#endif\n";
+        assert_eq!(select(file, &Tags(&options)), "\na\nb\ne\n");
+    }
 
-const TINY: f32 = {tiny};
-const HIT: u32 = 0u;
-const MISS: u32 = 1u;
-const LIMIT: u32 = 2u;
+    #[test]
+    fn the_prelude_declares_only_what_is_named() {
+        let p = prelude("x = OMEGA * TINY_ish + HIT; // CONE_CAP\n");
+        assert!(p.contains("const OMEGA: f32 = 1.6;") && p.contains("const HIT: u32 = 0u;"));
+        assert!(!p.contains("const TINY") && !p.contains("const CONE_CAP"));
+    }
 
-// Every evaluation of the scene, for the cost outputs.
-var<private> evaluations: u32;
-
-fn field(p: vec3<f32>) -> f32 {{
-    evaluations += 1u;
-    return scene_sdf(p);
-}}
-
-fn safe_normalize(v: vec3<f32>) -> vec3<f32> {{
-    let l2 = dot(v, v);
-    return select(vec3<f32>(0.0), v * inverseSqrt(max(l2, TINY)), l2 > TINY);
-}}
-
-// The chapter's getRayDir(uv, camPos, lookAt, zoom), world up (0, 1, 0).
-fn get_ray_dir(uv: vec2<f32>) -> vec3<f32> {{
-    let forward = safe_normalize(frame.look_at - frame.camera);
-    let right = safe_normalize(cross(vec3<f32>(0.0, 1.0, 0.0), forward));
-    let up = cross(forward, right);
-    return safe_normalize(right * uv.x + up * uv.y + forward * frame.zoom);
-}}
-
-// Pixel (x, y) from the top-left; uv as the chapter computes it from GLSL's bottom-left
-// fragCoord, so +y is up.
-fn pixel_ray(px: vec2<u32>) -> vec3<f32> {{
-    let res = vec2<f32>(frame.resolution);
-    let frag = vec2<f32>(f32(px.x) + 0.5, res.y - f32(px.y) - 0.5);
-    return get_ray_dir((frag - 0.5 * res) / res.y);
-}}
-
-struct Marched {{
-    t: f32,
-    outcome: u32,
-    steps: u32,
-}}
-",
-        tiny = literal(TINY)
-    )
-}
-
-/// The marching loop of `method`; the trace variant records every sample.
-fn march(method: Method, record: bool) -> String {
-    let record_at = |index: &str| {
-        if record {
-            format!("\n        traced.samples[{index}] = vec2<f32>(t, d);")
-        } else {
-            String::new()
-        }
-    };
-    match method {
-        Method::Sphere => format!(
-            "
-fn march(ro: vec3<f32>, rd: vec3<f32>) -> Marched {{
-    var t = 0.0;
-    for (var i = 0u; i < frame.max_steps; i++) {{
-        let d = field(ro + rd * t);{record}
-        if d < frame.epsilon {{
-            return Marched(t, HIT, i + 1u);
-        }}
-        if t > frame.max_dist {{
-            return Marched(t, MISS, i + 1u);
-        }}
-        t += d;
-    }}
-    return Marched(t, LIMIT, frame.max_steps);
-}}
-",
-            record = record_at("i")
-        ),
-        Method::Relaxed | Method::Adaptive => {
-            // Keinert's constant factor, or the adaptive one chosen before every step.
-            let (title, omega_start, choose_omega, adaptive) = if method == Method::Relaxed {
-                (
-                    "Over-relaxed sphere tracing with overshoot detection (Keinert et al. 2014)",
-                    literal(OMEGA),
-                    "",
-                    String::new(),
-                )
-            } else {
-                (
-                    "Adaptively over-relaxed sphere tracing (Balint and Valasek 2018)",
-                    "1.0".to_string(),
-                    "\n        omega = adaptive_omega(accepted, t_a, d_a, t, d);",
-                    format!(
-                        "
-// The factor after which two safe spheres still overlap if the field falls on at the rate it
-// fell from the last sample (a plane ahead), 2 / (1 + k), times {safety}, within [1, {omega_max}].
-fn adaptive_omega(accepted: bool, t_a: f32, d_a: f32, t: f32, d: f32) -> f32 {{
-    if !accepted {{
-        return 1.0;
-    }}
-    let fall = (d_a - d) * frame.step_scale / max(t - t_a, TINY);
-    let k = min(max(fall, -0.5), 1.0);
-    return min(max({twice_safety} / (1.0 + k), 1.0), {omega_max});
-}}
-",
-                        safety = literal(ADAPTIVE_SAFETY),
-                        twice_safety = literal(2.0 * ADAPTIVE_SAFETY),
-                        omega_max = literal(OMEGA_MAX),
-                    ),
-                )
-            };
-            format!(
-                "{adaptive}
-// {title}.
-// Hit below the pixel footprint max(epsilon, min(threshold_slope t, {cap} epsilon)), confirmed
-// by a refinement that reaches |d| < epsilon. Where it does not (a graze), the threshold is
-// epsilon and steps are at least half a pixel until the field is above the footprint again.
-fn march(ro: vec3<f32>, rd: vec3<f32>) -> Marched {{
-    var omega = {omega_start};
-    var t = 0.0;
-    var grazing = false;
-    // The last sample the loop went on from (not one it stepped back from).
-    var accepted = false;
-    var t_a = 0.0;
-    var d_a = 0.0;
-    var steps = 0u;
-    while steps < frame.max_steps {{
-        let d = field(ro + rd * t);{record}
-        steps += 1u;
-        let radius = abs(d) * frame.step_scale;
-        let footprint = max(frame.epsilon, min(frame.threshold_slope * t, {cap} * frame.epsilon));
-        grazing = grazing && d < footprint;
-        if accepted && !grazing && omega > 1.0 && radius + d_a * frame.step_scale < t - t_a {{
-            // The safe spheres stopped overlapping: back to the plain step from t_a.
-            t = t_a + d_a * frame.step_scale;
-            omega = 1.0;
-            continue;
-        }}
-        // Past the maximum distance nothing is hit (an over-relaxed step or the refinement
-        // may land well past it).
-        if t > frame.max_dist {{
-            return Marched(t, MISS, steps);
-        }}
-        if d < select(footprint, frame.epsilon, grazing) {{
-            // A ray that starts inside a solid hits at t = 0, unrefined.
-            if !accepted {{
-                return Marched(t, HIT, steps);
-            }}
-            let best = refine(ro, rd, t_a, d_a, t, d, steps);
-            steps += best.spent;
-            if abs(best.d) < frame.epsilon || d < 0.0 {{
-                return Marched(best.t, select(HIT, MISS, best.t > frame.max_dist), steps);
-            }}
-            grazing = true;
-        }}{choose_omega}
-        accepted = true;
-        t_a = t;
-        d_a = d;
-        let step = radius * omega;
-        t += select(step, max(step, footprint * {graze_step}), grazing);
-    }}
-    return Marched(t, LIMIT, steps);
-}}
-
-struct Refined {{
-    t: f32,
-    d: f32,
-    spent: u32,
-}}
-
-// Secant steps from the last two samples towards the surface: the secant's root where the
-// field falls between them, else a plain step; never more than {reach} times the distance;
-// done once |d| < {tolerance} epsilon. Returns the sample nearest the surface.
-fn refine(ro: vec3<f32>, rd: vec3<f32>, t0: f32, d0: f32, t1: f32, d1: f32, steps: u32) -> Refined {{
-    var t_a = t0;
-    var d_a = d0;
-    var t_b = t1;
-    var d_b = d1;
-    var best = Refined(t1, d1, 0u);
-    let done = {tolerance} * frame.epsilon;
-    while best.spent < {refine}u && abs(best.d) >= done {{
-        let dt = t_b - t_a;
-        let dd = d_b - d_a;
-        var step = d_b * frame.step_scale;
-        if dt > TINY && dd < -TINY {{
-            step = -d_b * dt / dd;
-        }}
-        let reach = abs(d_b) * {reach};
-        let t = t_b + min(max(step, -reach), reach);
-        let d = field(ro + rd * t);{refine_record}
-        best.spent += 1u;
-        t_a = t_b;
-        d_a = d_b;
-        t_b = t;
-        d_b = d;
-        if abs(d) < abs(best.d) {{
-            best.t = t;
-            best.d = d;
-        }}
-    }}
-    return best;
-}}
-",
-                refine = REFINE_STEPS,
-                reach = literal(REFINE_REACH),
-                tolerance = literal(REFINE_TOLERANCE),
-                cap = literal(CONE_CAP),
-                graze_step = literal(GRAZE_STEP),
-                record = record_at("steps"),
-                refine_record = record_at("steps + best.spent"),
-            )
-        }
+    #[test]
+    #[should_panic(expected = "unknown tag")]
+    fn an_unknown_tag_is_a_bug() {
+        select("a //#if nosuch\n", &Tags(&KernelOptions::default()));
     }
 }
-
-fn normal(scene: &SceneWgsl, method: NormalMethod) -> String {
-    let h = literal(NORMAL_STEP);
-    let body = match method {
-        NormalMethod::Central => format!(
-            "    let h = {h};
-    let g = vec3<f32>(
-        field(p + vec3<f32>(h, 0.0, 0.0)) - field(p - vec3<f32>(h, 0.0, 0.0)),
-        field(p + vec3<f32>(0.0, h, 0.0)) - field(p - vec3<f32>(0.0, h, 0.0)),
-        field(p + vec3<f32>(0.0, 0.0, h)) - field(p - vec3<f32>(0.0, 0.0, h)),
-    );"
-        ),
-        NormalMethod::Tetrahedron => format!(
-            "    let h = {h};
-    let a = vec3<f32>(1.0, -1.0, -1.0);
-    let b = vec3<f32>(-1.0, -1.0, 1.0);
-    let c = vec3<f32>(-1.0, 1.0, -1.0);
-    let e = vec3<f32>(1.0, 1.0, 1.0);
-    let g = vec3<f32>(0.0) + a * field(p + a * h) + b * field(p + b * h) + c * field(p + c * h)
-        + e * field(p + e * h);"
-        ),
-        NormalMethod::Gradient => format!(
-            "    evaluations += 1u;
-    let g = {}(p).xyz;",
-            scene
-                .sdf_grad
-                .as_deref()
-                .expect("the gradient is printed for gradient normals")
-        ),
-    };
-    format!(
-        "\nfn normal(p: vec3<f32>) -> vec3<f32> {{\n{body}\n    return safe_normalize(g);\n}}\n"
-    )
-}
-
-fn shadow(kind: Shadows) -> String {
-    let soft = if kind == Shadows::Soft {
-        format!(
-            "\n        lit = min(lit, {} * d / max(t, frame.epsilon));",
-            literal(SOFT_SHADOW_K)
-        )
-    } else {
-        String::new()
-    };
-    format!(
-        "
-// How much light reaches p: 0 when the shadow ray hits anything.
-fn shadow(p: vec3<f32>, n: vec3<f32>, l: vec3<f32>) -> f32 {{
-    let origin = p + n * ({offset} * frame.epsilon);
-    var lit = 1.0;
-    var t = 0.0;
-    for (var i = 0u; i < frame.max_steps; i++) {{
-        let d = field(origin + l * t);
-        if d < frame.epsilon {{
-            return 0.0;
-        }}
-        if t > frame.max_dist {{
-            break;
-        }}{soft}
-        t += d;
-    }}
-    return clamp(lit, 0.0, 1.0);
-}}
-",
-        offset = literal(SHADOW_OFFSET)
-    )
-}
-
-fn occlusion() -> String {
-    format!(
-        "
-// Ambient occlusion: 1 open, 0 enclosed.
-fn occlusion(p: vec3<f32>, n: vec3<f32>) -> f32 {{
-    var occ = 0.0;
-    var w = 1.0;
-    for (var i = 0u; i < {samples}u; i++) {{
-        let h = {start} + {span} * f32(i) / {last};
-        let d = field(p + n * h);
-        occ += (h - d) * w;
-        w *= {falloff};
-    }}
-    return clamp(1.0 - {strength} * occ, 0.0, 1.0);
-}}
-",
-        samples = AO_SAMPLES,
-        start = literal(AO_START),
-        span = literal(AO_SPAN),
-        last = literal((AO_SAMPLES - 1) as f32),
-        falloff = literal(AO_FALLOFF),
-        strength = literal(AO_STRENGTH),
-    )
-}
-
-/// One pixel: its ray, march and shading, as `sdf_dsl::march::render` computes it.
-fn render_pixel(scene: &SceneWgsl, options: &KernelOptions) -> String {
-    let l = &options.lighting;
-    let shading = match l.shading {
-        Shading::Basic => format!(
-            "        color = vec3<f32>(1.0 - {} * m.t);",
-            literal(BASIC_FADE)
-        ),
-        Shading::Shaded => {
-            let shadow = if l.shadows == Shadows::Off {
-                ""
-            } else {
-                "\n        let shadow = shadow(p, n, l);"
-            };
-            let ao = if l.occlusion {
-                "\n        let ao = occlusion(p, n);"
-            } else {
-                ""
-            };
-            let ambient = if l.occlusion {
-                format!("{} * ao", literal(AMBIENT))
-            } else {
-                literal(AMBIENT)
-            };
-            let direct = format!(
-                "({} * diffuse + {} * specular)",
-                literal(DIFFUSE),
-                literal(SPECULAR)
-            );
-            let direct = if l.shadows == Shadows::Off {
-                direct
-            } else {
-                format!("shadow * {direct}")
-            };
-            format!(
-                "        let p = ro + rd * m.t;
-        n = normal(p);
-        let l = frame.light;
-        let half = safe_normalize(l - rd);
-        let diffuse = max(dot(n, l), 0.0);
-        var specular = max(dot(n, half), 0.0);
-        for (var k = 0; k < 5; k++) {{
-            specular *= specular;
-        }}{shadow}{ao}
-        let lit = {ambient} + {direct};
-        evaluations += 1u;
-        color = {}(p).color * lit;",
-                scene.sdf_color
-            )
-        }
-    };
-    format!(
-        "
-struct Pixel {{
-    color: vec3<f32>,
-    t: f32,
-    normal: vec3<f32>,
-    outcome: u32,
-    steps: u32,
-    evaluations: u32,
-}}
-
-fn render_pixel(px: vec2<u32>) -> Pixel {{
-    evaluations = 0u;
-    let ro = frame.camera;
-    let rd = pixel_ray(px);
-    let m = march(ro, rd);
-    var color = vec3<f32>(0.0);
-    var n = vec3<f32>(0.0);
-    if m.outcome == HIT {{
-{shading}
-    }}
-    return Pixel(color, m.t, n, m.outcome, m.steps, evaluations);
-}}
-"
-    )
-}
-
-fn render_main() -> String {
-    format!(
-        "
-@group(0) @binding(1) var<storage, read_write> pixels: array<Pixel>;
-
-@compute @workgroup_size({}, {})
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {{
-    if id.x >= frame.tile_size.x || id.y >= frame.tile_size.y {{
-        return;
-    }}
-    pixels[id.y * frame.tile_size.x + id.x] = render_pixel(frame.tile_origin + id.xy);
-}}
-",
-        WORKGROUP[0], WORKGROUP[1]
-    )
-}
-
-const FRAGMENT_MAIN: &str = "
-@vertex
-fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
-    let uv = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
-    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
-}
-
-// WebGPU's fragment position counts from the top-left with pixel centres at .5: the same
-// pixel (x, y) as the compute kernel's.
-@fragment
-fn fs_main(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
-    let p = render_pixel(vec2<u32>(position.xy));
-    return vec4<f32>(clamp(p.color, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
-}
-";
-
-const TRACE_MAIN: &str = "
-struct TraceRay {
-    origin: vec3<f32>,
-    from_pixel: u32,
-    dir: vec3<f32>,
-}
-
-struct TraceOut {
-    outcome: u32,
-    steps: u32,
-    t: f32,
-    origin: vec3<f32>,
-    dir: vec3<f32>,
-    samples: array<vec2<f32>>,
-}
-
-@group(0) @binding(1) var<storage, read_write> traced: TraceOut;
-@group(0) @binding(2) var<uniform> ray: TraceRay;
-
-@compute @workgroup_size(1)
-fn main() {
-    var ro = ray.origin;
-    var rd = ray.dir;
-    if ray.from_pixel == 1u {
-        ro = frame.camera;
-        rd = pixel_ray(frame.tile_origin);
-    }
-    traced.origin = ro;
-    traced.dir = rd;
-    let m = march(ro, rd);
-    traced.outcome = m.outcome;
-    traced.steps = m.steps;
-    traced.t = m.t;
-}
-";

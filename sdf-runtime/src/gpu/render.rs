@@ -6,11 +6,13 @@
 //! inside wgpu's default 128 MiB storage binding; each batch is one submission, read back
 //! before the next.
 
+use std::borrow::Cow;
 use std::time::Instant;
 
 use sdf_codegen::UniformLayout;
 use sdf_codegen::kernel::{
-    self, FRAME_SIZE, KernelOptions, PIXEL_SIZE, TRACE_HEADER_SIZE, Tile, TraceRay, WORKGROUP,
+    self, FRAME_SIZE, Frame, KernelOptions, PIXEL_SIZE, TRACE_HEADER_SIZE, Tile, TraceRay,
+    TraceSample, WORKGROUP,
 };
 use sdf_dsl::Program;
 use sdf_dsl::march::constants::REFINE_STEPS;
@@ -91,9 +93,13 @@ impl Gpu {
                 stage: kernel::Stage::Compute,
             },
         )?;
-        Ok(self
-            .renderer_from_wgsl(&kernel.source, kernel.scene.uniforms)?
-            .compiled_for(program, lighting, method))
+        Ok(Renderer {
+            gpu: self,
+            pipeline: self.pipeline("raymarch", naga_source(kernel.module))?,
+            uniforms: kernel.scene.uniforms,
+            compiled: None,
+        }
+        .compiled_for(program, lighting, method))
     }
 
     /// A renderer from any WGSL with the generated kernel's interface (entry point `main`,
@@ -106,7 +112,7 @@ impl Gpu {
     ) -> Result<Renderer<'_>, GpuError> {
         Ok(Renderer {
             gpu: self,
-            pipeline: self.pipeline("raymarch", source)?,
+            pipeline: self.pipeline("raymarch", wgpu::ShaderSource::Wgsl(source.into()))?,
             uniforms,
             compiled: None,
         })
@@ -141,9 +147,9 @@ impl Gpu {
                 stage: kernel::Stage::Trace,
             },
         )?;
-        let pipeline = self.pipeline("trace", &kernel.source)?;
+        let pipeline = self.pipeline("trace", naga_source(kernel.module))?;
         let samples = view.settings.max_steps + REFINE_STEPS;
-        let size = (TRACE_HEADER_SIZE + 8 * samples as usize) as u64;
+        let size = (TRACE_HEADER_SIZE + size_of::<TraceSample>() * samples as usize) as u64;
         let tile = Tile {
             origin,
             size: [1, 1],
@@ -154,8 +160,10 @@ impl Gpu {
             wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
         )?;
         let marching = Marching::new(program, view);
-        let frame = self.uniform("frame", &kernel::frame_bytes(view, &marching, tile))?;
-        let ray_buffer = self.uniform("ray", &kernel::trace_ray_bytes(ray))?;
+        let frame = Frame::new(view, &marching, tile);
+        let frame = self.uniform("frame", bytemuck::bytes_of(&frame))?;
+        let ray = kernel::TraceRayUniform::new(ray);
+        let ray_buffer = self.uniform("ray", bytemuck::bytes_of(&ray))?;
         let groups = self.bind_groups(
             &pipeline,
             &[
@@ -171,18 +179,19 @@ impl Gpu {
         kernel::decode_trace(&bytes).map_err(|e| GpuError::Runtime(e.to_string()))
     }
 
-    /// A compute pipeline from WGSL, entry point `main`.
+    /// A compute pipeline, entry point `main`: from a module that naga validated, or from
+    /// WGSL that wgpu parses.
     pub(super) fn pipeline(
         &self,
         label: &str,
-        source: &str,
+        source: wgpu::ShaderSource<'_>,
     ) -> Result<wgpu::ComputePipeline, GpuError> {
         self.checked(GpuError::Kernel, || {
             let module = self
                 .device
                 .create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some(label),
-                    source: wgpu::ShaderSource::Wgsl(source.into()),
+                    source,
                 });
             self.device
                 .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -265,6 +274,12 @@ impl Gpu {
             groups
         })
     }
+}
+
+/// A kernel's validated module as wgpu's shader source: wgpu validates it again, but does
+/// not parse the text again.
+pub(super) fn naga_source(module: wgpu::naga::Module) -> wgpu::ShaderSource<'static> {
+    wgpu::ShaderSource::Naga(Cow::Owned(module))
 }
 
 /// The tiles covering a `width` x `height` image, row by row.
@@ -388,7 +403,8 @@ impl Renderer<'_> {
         )?;
         let mut groups = Vec::with_capacity(batch.len());
         for (tile, &offset) in batch.iter().zip(&offsets) {
-            let frame = gpu.uniform("frame", &kernel::frame_bytes(view, marching, *tile))?;
+            let frame = Frame::new(view, marching, *tile);
+            let frame = gpu.uniform("frame", bytemuck::bytes_of(&frame))?;
             debug_assert_eq!(frame.size() as usize, FRAME_SIZE);
             let size = tile.size[0] as u64 * tile.size[1] as u64 * PIXEL_SIZE as u64;
             let pixels = wgpu::BindingResource::Buffer(wgpu::BufferBinding {

@@ -2,43 +2,24 @@
 //! conformance suite of the CPU evaluators also runs against the WGSL backend.
 
 use glam::Vec3;
-use sdf_codegen::{WgslOptions, emit_scene};
+use sdf_codegen::kernel::{SAMPLE_ROW, SAMPLE_WORKGROUP, emit_sampler};
 use sdf_dsl::Program;
 use wgpu::util::DeviceExt;
 
+use super::render::naga_source;
 use super::{Gpu, GpuError};
 
 /// Points per dispatch: 16 MiB of `vec4<f32>`, well inside the default 128 MiB storage
 /// binding, and a dispatch short enough for any driver's watchdog.
 const CHUNK: usize = 1 << 20;
-const WORKGROUP: u32 = 64;
-/// Workgroups per row of the two-dimensional dispatch (the limit per dimension is 65,535).
-const ROW: u32 = 1024;
 
 impl Gpu {
     /// Distances of `program` at `points`, with its parameters at their defaults, computed by
-    /// the scene's WGSL on this GPU.
+    /// the scene's WGSL on this GPU (the kernel of `sdf_codegen::kernel::emit_sampler`).
     pub fn sample(&self, program: &Program, points: &[Vec3]) -> Result<Vec<f32>, GpuError> {
-        let options = WgslOptions {
-            prefix: "scene_".into(),
-            ..WgslOptions::default()
-        };
-        let scene = emit_scene(program, &options)?;
-        let kernel = format!(
-            "{}\n@group(0) @binding(0) var<storage, read> points: array<vec4<f32>>;\n\
-             @group(0) @binding(1) var<storage, read_write> distances: array<f32>;\n\n\
-             @compute @workgroup_size({WORKGROUP})\n\
-             fn main(@builtin(global_invocation_id) id: vec3<u32>) {{\n\
-             \x20   let i = id.y * {} + id.x;\n\
-             \x20   if i >= arrayLength(&distances) {{\n        return;\n    }}\n\
-             \x20   distances[i] = {}(points[i].xyz);\n}}\n",
-            scene.source,
-            ROW * WORKGROUP,
-            scene.sdf
-        );
-        sdf_codegen::validate_wgsl(&kernel)?;
-        let pipeline = self.pipeline("point sampler", &kernel)?;
-        let params = self.params(scene.uniforms.as_ref(), &[])?;
+        let kernel = emit_sampler(program)?;
+        let pipeline = self.pipeline("point sampler", naga_source(kernel.module))?;
+        let params = self.params(kernel.scene.uniforms.as_ref(), &[])?;
         let mut out = Vec::with_capacity(points.len());
         for chunk in points.chunks(CHUNK) {
             out.extend(self.sample_chunk(&pipeline, params.as_ref(), chunk)?);
@@ -76,14 +57,14 @@ impl Gpu {
             &[input.as_entire_binding(), output.as_entire_binding()],
             params,
         )?;
-        let workgroups = (n as u32).div_ceil(WORKGROUP);
+        let workgroups = (n as u32).div_ceil(SAMPLE_WORKGROUP);
         self.dispatch(
             pipeline,
             &groups,
-            [workgroups.min(ROW), workgroups.div_ceil(ROW)],
+            [workgroups.min(SAMPLE_ROW), workgroups.div_ceil(SAMPLE_ROW)],
         )?;
         let bytes = self.read(&output, size)?;
         drop(input);
-        Ok(bytemuck::cast_slice(&bytes).to_vec())
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
 }

@@ -1,0 +1,57 @@
+//! The frame uniform, the evaluation counter, the guarded normalisation and the chapter's
+//! camera: `sdf_dsl::march::{View, Marching, ray_dir, pixel_uv}` and `Float::normalize`.
+//! (Lines starting `//!` are notes for this file; the kernel does not print them.)
+struct Frame {
+    camera: vec3<f32>,
+    zoom: f32,
+    look_at: vec3<f32>,
+    epsilon: f32,
+    light: vec3<f32>,
+    max_dist: f32,
+    resolution: vec2<u32>,
+    tile_origin: vec2<u32>,
+    tile_size: vec2<u32>,
+    max_steps: u32,
+    // Distances are multiplied by this before stepping (1 / Lipschitz bound, or 1).
+    step_scale: f32,
+    // The pixel footprint, where the over-relaxed methods start refining:
+    // max(epsilon, min(threshold_slope * t, CONE_CAP epsilon)); 0 for the chapter's loop.
+    threshold_slope: f32,
+}
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+
+// Every evaluation of the scene, for the cost outputs.
+var<private> evaluations: u32;
+
+fn field(p: vec3<f32>) -> f32 {
+    evaluations += 1u;
+    return scene_sdf(p);
+}
+
+fn safe_normalize(v: vec3<f32>) -> vec3<f32> {
+    let l2 = dot(v, v);
+    return select(vec3<f32>(0.0), v * inverseSqrt(max(l2, TINY)), l2 > TINY);
+}
+
+// The chapter's getRayDir(uv, camPos, lookAt, zoom), world up (0, 1, 0).
+fn get_ray_dir(uv: vec2<f32>) -> vec3<f32> {
+    let forward = safe_normalize(frame.look_at - frame.camera);
+    let right = safe_normalize(cross(vec3<f32>(0.0, 1.0, 0.0), forward));
+    let up = cross(forward, right);
+    return safe_normalize(right * uv.x + up * uv.y + forward * frame.zoom);
+}
+
+// Pixel (x, y) from the top-left; uv as the chapter computes it from GLSL's bottom-left
+// fragCoord, so +y is up.
+fn pixel_ray(px: vec2<u32>) -> vec3<f32> {
+    let res = vec2<f32>(frame.resolution);
+    let frag = vec2<f32>(f32(px.x) + 0.5, res.y - f32(px.y) - 0.5);
+    return get_ray_dir((frag - 0.5 * res) / res.y);
+}
+
+struct Marched {
+    t: f32,
+    outcome: u32,
+    steps: u32,
+}

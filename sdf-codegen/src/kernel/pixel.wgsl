@@ -1,0 +1,43 @@
+//! One pixel: `sdf_dsl::march::pixel` and `sdf_dsl::march::shade::shade`. Tags: `basic` or
+//! `shaded` (the shading), `shadows` (hard or soft), `occlusion`; `!` negates, and a line
+//! with several tags needs all of them.
+struct Pixel {
+    color: vec3<f32>,
+    t: f32,
+    normal: vec3<f32>,
+    outcome: u32,
+    steps: u32,
+    evaluations: u32,
+}
+
+fn render_pixel(px: vec2<u32>) -> Pixel {
+    evaluations = 0u;
+    let ro = frame.camera;
+    let rd = pixel_ray(px);
+    let m = march(ro, rd);
+    var color = vec3<f32>(0.0);
+    var n = vec3<f32>(0.0);
+    if m.outcome == HIT {
+        color = vec3<f32>(1.0 - BASIC_FADE * m.t); //#if basic
+        //#if shaded
+        let p = ro + rd * m.t;
+        n = normal(p);
+        let l = frame.light;
+        let half = safe_normalize(l - rd);
+        let diffuse = max(dot(n, l), 0.0);
+        var specular = max(dot(n, half), 0.0);
+        for (var k = 0; k < 5; k++) {
+            specular *= specular;
+        }
+        let shadow = shadow(p, n, l); //#if shadows
+        let ao = occlusion(p, n); //#if occlusion
+        let lit = AMBIENT + (DIFFUSE * diffuse + SPECULAR * specular); //#if !shadows !occlusion
+        let lit = AMBIENT * ao + (DIFFUSE * diffuse + SPECULAR * specular); //#if !shadows occlusion
+        let lit = AMBIENT + shadow * (DIFFUSE * diffuse + SPECULAR * specular); //#if shadows !occlusion
+        let lit = AMBIENT * ao + shadow * (DIFFUSE * diffuse + SPECULAR * specular); //#if shadows occlusion
+        evaluations += 1u;
+        color = scene_sdf_color(p).color * lit;
+        //#endif
+    }
+    return Pixel(color, m.t, n, m.outcome, m.steps, evaluations);
+}

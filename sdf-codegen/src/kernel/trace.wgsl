@@ -1,0 +1,34 @@
+//! The trace stage: one ray, every sample recorded (`sdf_dsl::march::trace`, `trace_pixel`).
+struct TraceRay {
+    origin: vec3<f32>,
+    from_pixel: u32,
+    dir: vec3<f32>,
+}
+
+struct TraceOut {
+    outcome: u32,
+    steps: u32,
+    t: f32,
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    samples: array<vec2<f32>>,
+}
+
+@group(0) @binding(1) var<storage, read_write> traced: TraceOut;
+@group(0) @binding(2) var<uniform> ray: TraceRay;
+
+@compute @workgroup_size(1)
+fn main() {
+    var ro = ray.origin;
+    var rd = ray.dir;
+    if ray.from_pixel == 1u {
+        ro = frame.camera;
+        rd = pixel_ray(frame.tile_origin);
+    }
+    traced.origin = ro;
+    traced.dir = rd;
+    let m = march(ro, rd);
+    traced.outcome = m.outcome;
+    traced.steps = m.steps;
+    traced.t = m.t;
+}
