@@ -387,7 +387,7 @@ fn bad_views_are_errors_before_any_work() {
     );
     let mut v = View::sized(4, 4);
     v.settings.epsilon = f32::NAN;
-    assert!(matches!(bad(v), ViewError::Settings(_)));
+    assert!(matches!(bad(v), ViewError::Epsilon(e) if e.is_nan()));
     let mut v = View::sized(4, 4);
     v.camera.look_at = Vec3::new(0.0, 5.0, -3.0);
     assert!(matches!(bad(v), ViewError::Camera(_)));

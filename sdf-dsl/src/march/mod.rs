@@ -285,8 +285,23 @@ pub enum ViewError {
     TooLarge(u32, u32),
     #[error("{0}")]
     Camera(String),
-    #[error("{0}")]
-    Settings(String),
+    #[error("epsilon must be positive and finite, got {0}")]
+    Epsilon(f32),
+    #[error("the maximum distance must be positive and finite, got {0}")]
+    MaxDist(f32),
+    #[error("the step budget must be between 1 and {MAX_STEPS}, got {0}")]
+    MaxSteps(u32),
+    #[error("the light direction must be finite and non-zero, got {0}")]
+    Light(Vec3),
+    #[error("pixel ({x}, {y}) is outside the {width} x {height} image")]
+    PixelOutside {
+        x: u32,
+        y: u32,
+        width: u32,
+        height: u32,
+    },
+    #[error("the render is {0} x {1}, the view {2} x {3}")]
+    RenderSize(u32, u32, u32, u32),
     #[error(transparent)]
     Param(#[from] crate::num::ParamError),
 }
@@ -351,27 +366,16 @@ impl View {
         self.camera.validate().map_err(ViewError::Camera)?;
         let s = &self.settings;
         if !(s.epsilon > 0.0 && s.epsilon.is_finite()) {
-            return Err(ViewError::Settings(format!(
-                "epsilon must be positive and finite, got {}",
-                s.epsilon
-            )));
+            return Err(ViewError::Epsilon(s.epsilon));
         }
         if !(s.max_dist > 0.0 && s.max_dist.is_finite()) {
-            return Err(ViewError::Settings(format!(
-                "the maximum distance must be positive and finite, got {}",
-                s.max_dist
-            )));
+            return Err(ViewError::MaxDist(s.max_dist));
         }
         if s.max_steps == 0 || s.max_steps > MAX_STEPS {
-            return Err(ViewError::Settings(format!(
-                "the step budget must be between 1 and {MAX_STEPS}, got {}",
-                s.max_steps
-            )));
+            return Err(ViewError::MaxSteps(s.max_steps));
         }
         if !self.light.is_finite() || self.light.length_squared() <= TINY {
-            return Err(ViewError::Settings(
-                "the light direction must be finite and non-zero".into(),
-            ));
+            return Err(ViewError::Light(self.light));
         }
         Ok(())
     }
@@ -381,6 +385,20 @@ impl View {
     pub fn validate_for(&self, program: &crate::Program) -> Result<(), ViewError> {
         self.validate()?;
         program.check_param_values(&self.params)?;
+        Ok(())
+    }
+
+    /// Pixel (x, y), if it lies in the image.
+    pub fn check_pixel(&self, x: u32, y: u32) -> Result<(), ViewError> {
+        if x >= self.width || y >= self.height {
+            let (width, height) = (self.width, self.height);
+            return Err(ViewError::PixelOutside {
+                x,
+                y,
+                width,
+                height,
+            });
+        }
         Ok(())
     }
 

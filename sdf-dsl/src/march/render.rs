@@ -130,12 +130,7 @@ pub fn trace_pixel<F: Float>(
     y: u32,
 ) -> Result<Trace<F>, ViewError> {
     view.validate_for(program)?;
-    if x >= view.width || y >= view.height {
-        return Err(ViewError::Settings(format!(
-            "pixel ({x}, {y}) is outside the {} x {} image",
-            view.width, view.height
-        )));
-    }
+    view.check_pixel(x, y)?;
     let rd = ray_dir(pixel_uv::<F>(x, y, view.width, view.height), &view.camera);
     Ok(trace(program, F::from_vec3(view.camera.position), rd, view))
 }

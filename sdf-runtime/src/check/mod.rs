@@ -97,10 +97,8 @@ pub fn cross_check(
 ) -> Result<Report, ViewError> {
     view.validate_for(program)?;
     if (candidate.width, candidate.height) != (view.width, view.height) {
-        return Err(ViewError::Settings(format!(
-            "the render is {} x {}, the view {} x {}",
-            candidate.width, candidate.height, view.width, view.height
-        )));
+        let (w, h) = (candidate.width, candidate.height);
+        return Err(ViewError::RenderSize(w, h, view.width, view.height));
     }
     let tapes = Tapes::new(program);
     let bounded = Tape::distance(program);

@@ -16,7 +16,7 @@ use sdf_codegen::kernel::{
 };
 use sdf_dsl::Program;
 use sdf_dsl::march::constants::REFINE_STEPS;
-use sdf_dsl::march::{Lighting, Marching, Method, Pixel, Render, Trace, View, ViewError};
+use sdf_dsl::march::{Lighting, Marching, Method, Pixel, Render, Trace, View};
 use wgpu::util::DeviceExt;
 
 use super::{Gpu, GpuError};
@@ -128,15 +128,10 @@ impl Gpu {
     ) -> Result<Trace<f32>, GpuError> {
         view.validate_for(program)?;
         let origin = match ray {
-            TraceRay::Pixel(x, y) if x >= view.width || y >= view.height => {
-                return Err(GpuError::View(sdf_dsl::march::ViewError::Settings(
-                    format!(
-                        "pixel ({x}, {y}) is outside the {} x {} image",
-                        view.width, view.height
-                    ),
-                )));
+            TraceRay::Pixel(x, y) => {
+                view.check_pixel(x, y)?;
+                [x, y]
             }
-            TraceRay::Pixel(x, y) => [x, y],
             TraceRay::Ray { .. } => [0, 0],
         };
         let kernel = kernel::emit_kernel(
@@ -324,12 +319,10 @@ impl Renderer<'_> {
             Some((lighting, method, program)) => {
                 view.validate_for(program)?;
                 if *lighting != view.lighting || *method != view.settings.method {
-                    return Err(GpuError::View(ViewError::Settings(format!(
-                        "this renderer was compiled for {lighting:?} and the {} method, the view asks for {:?} and {}",
-                        method.name(),
-                        view.lighting,
-                        view.settings.method.name()
-                    ))));
+                    return Err(GpuError::CompiledFor {
+                        compiled: (*lighting, *method),
+                        asked: (view.lighting, view.settings.method),
+                    });
                 }
                 Marching::new(program, view)
             }
