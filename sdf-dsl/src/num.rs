@@ -587,7 +587,9 @@ mod tests {
 
     #[test]
     fn folding_takes_the_arithmetic_of_evaluation() {
-        let values = [-1e6f32, -12345.678, -3.0, -0.5, 0.0, 1e-3, 0.7, 2.0, 3.5, 1e4, 1e6];
+        let values = [
+            -1e6f32, -12345.678, -3.0, -0.5, 0.0, 1e-3, 0.7, 2.0, 3.5, 1e4, 1e6,
+        ];
         type Op = fn(Num) -> Num;
         let ops: [(&str, Op); 4] = [
             ("sin", Num::sin),

@@ -13,7 +13,7 @@ mod prescan;
 use proc_macro2::TokenStream;
 
 pub use error::{ParseError, render_error};
-pub use parser::{Parsed, RustBlock};
+pub use parser::{CONSTANTS, Parsed, RUST_BLOCK_DEFAULT, RustBlock, builtin_signatures};
 
 use crate::scene::Scene;
 use crate::span::Span;
@@ -62,7 +62,7 @@ pub fn parse_tokens(tokens: TokenStream, rust_blocks: bool) -> Result<Parsed, Fa
     parser::parse(tokens, rust_blocks)
 }
 
-/// The faults of a token parse, with the span table their [`Span`](crate::Span)s index.
+/// The faults of a token parse, with the span table their [`Span`]s index.
 #[derive(Debug)]
 pub struct Failed {
     pub errors: Vec<ParseError>,

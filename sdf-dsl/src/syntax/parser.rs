@@ -4,10 +4,15 @@
 //! combine, with every value remembering the span of the text that made it. Binary operators
 //! are parsed by precedence climbing with a loop per level, so the recursion depth is bounded
 //! by (levels x nesting), and nesting is bounded by the pre-scan.
+//!
+//! Shapes are looked up in the language's table ([`crate::shape::table`]), which gives each
+//! call's signature, its constructor and its arguments' rules; constant arguments are checked
+//! against those rules here, so that `sphere(-1.0)` is reported with the scene's other faults.
+//! A `let` whose value failed binds a poisoned value: later uses of the name add no errors.
 
 use std::collections::HashMap;
 
-use proc_macro2::{Span as Span2, TokenStream};
+use proc_macro2::{Span as Span2, TokenStream, TokenTree};
 use syn::parse::{ParseBuffer, ParseStream, Parser};
 use syn::{Ident, Token};
 
@@ -15,7 +20,8 @@ use super::Failed;
 use super::error::{ParseError, span_of};
 use crate::num::{Num, NumOp, ParamRange, V2, V3};
 use crate::scene::{Camera, Scene};
-use crate::shape::{Axis, Shape, ShapeOp};
+use crate::shape::table::{self, ArgKind, ArgValue, Entry, Form};
+use crate::shape::{Shape, ShapeOp};
 use crate::span::Span;
 
 /// The result of parsing scene text.
@@ -35,20 +41,42 @@ pub struct RustBlock {
     /// order of appearance) where it has none.
     pub param: String,
     pub tokens: TokenStream,
+    /// The values the parameter may take: the range of `param({ .. }, lo..hi)`, or
+    /// `ParamRange::around(RUST_BLOCK_DEFAULT)` for a bare block. The lowered Program's
+    /// parameter of this name has the same range.
+    pub range: ParamRange,
+    /// The value the compile-time checks use: [`RUST_BLOCK_DEFAULT`], clamped into `range`.
+    pub default: f32,
 }
 
 type R<T> = Result<T, ParseError>;
 
-/// The default a Rust block's parameter has for the compile-time checks.
+/// The default a Rust block's parameter has for the compile-time checks (clamped into the
+/// block's range where one is given).
 pub const RUST_BLOCK_DEFAULT: f32 = 1.0;
+
+/// Two ends of `lo..hi` (or `lo..=hi`, the same: both ends are included).
+#[derive(Clone)]
+struct RangeValue {
+    lo: Num,
+    lo_span: Span2,
+    hi: Num,
+    hi_span: Span2,
+    span: Span2,
+}
 
 #[derive(Clone)]
 enum Value {
     Num(Num),
     Vec(Vec<Num>),
     Shape(Shape),
+    /// `lo..hi`: only the range of a `param`.
+    Range(Box<RangeValue>),
     /// What statements like `camera(..)` give.
     Unit,
+    /// The value of something that failed (and was reported): anything made from it is
+    /// poisoned too, and reports nothing more.
+    Poison,
 }
 
 impl Value {
@@ -58,8 +86,13 @@ impl Value {
             Value::Vec(v) if v.len() == 2 => "a vec2",
             Value::Vec(_) => "a vec3",
             Value::Shape(_) => "a shape",
+            Value::Range(_) => "a range",
             Value::Unit => "nothing (a statement)",
+            Value::Poison => "a value that could not be computed",
         }
+    }
+    fn is_poison(&self) -> bool {
+        matches!(self, Value::Poison)
     }
 }
 
@@ -70,6 +103,7 @@ enum Kind {
     V2,
     V3,
     S,
+    Range,
 }
 
 impl Kind {
@@ -79,91 +113,99 @@ impl Kind {
             Kind::V2 => "a vec2",
             Kind::V3 => "a vec3",
             Kind::S => "a shape",
+            Kind::Range => "a range `lo..hi`",
+        }
+    }
+    fn of(kind: ArgKind) -> Kind {
+        match kind {
+            ArgKind::Num => Kind::N,
+            ArgKind::V2 => Kind::V2,
+            ArgKind::V3 => Kind::V3,
+            // Never written by the user: the table sets it from the entry's name.
+            ArgKind::Axis => Kind::N,
         }
     }
     fn accepts(self, v: &Value) -> bool {
-        matches!(
-            (self, v),
-            (Kind::N, Value::Num(_)) | (Kind::S, Value::Shape(_))
-        ) || matches!((self, v), (Kind::V2, Value::Vec(c)) if c.len() == 2)
-            || matches!((self, v), (Kind::V3, Value::Vec(c)) if c.len() == 3)
+        match (self, v) {
+            (_, Value::Poison) => true,
+            (Kind::N, Value::Num(_)) | (Kind::S, Value::Shape(_)) => true,
+            (Kind::V2, Value::Vec(c)) => c.len() == 2,
+            (Kind::V3, Value::Vec(c)) => c.len() == 3,
+            (Kind::Range, Value::Range(_)) => true,
+            _ => false,
+        }
     }
 }
 
-use Kind::{N, S, V2 as K2, V3 as K3};
+use Kind::{N, V3 as K3};
 
-/// Functions: name and (argument name, kind) list.
-const FUNCTIONS: &[(&str, &[(&str, Kind)])] = &[
-    ("vec2", &[("x", N), ("y", N)]),
-    ("vec3", &[("x", N), ("y", N), ("z", N)]),
-    ("deg", &[("degrees", N)]),
-    ("sqrt", &[("x", N)]),
-    ("sin", &[("x", N)]),
-    ("cos", &[("x", N)]),
-    ("abs", &[("x", N)]),
-    ("min", &[("a", N), ("b", N)]),
-    ("max", &[("a", N), ("b", N)]),
-    ("param", &[("default", N)]),
-    ("camera", &[("position", K3), ("look_at", K3), ("zoom", N)]),
-    ("light", &[("direction", K3)]),
-    ("empty", &[]),
-    ("sphere", &[("r", N)]),
-    ("box3", &[("half", K3)]),
-    ("round_box", &[("half", K3), ("r", N)]),
-    ("box_frame", &[("half", K3), ("e", N)]),
-    ("torus", &[("major", N), ("minor", N)]),
-    ("capped_torus", &[("angle", N), ("major", N), ("minor", N)]),
-    ("link", &[("half_len", N), ("major", N), ("minor", N)]),
-    ("cylinder", &[("r", N), ("half_h", N)]),
-    ("infinite_cylinder", &[("r", N)]),
-    ("cone", &[("angle", N), ("h", N)]),
+/// The functions of the language that are not shapes.
+#[derive(Clone, Copy, PartialEq)]
+enum Builtin {
+    Vec2,
+    Vec3,
+    Deg,
+    Sqrt,
+    Sin,
+    Cos,
+    Abs,
+    Min,
+    Max,
+    Param,
+    Camera,
+    Light,
+}
+
+/// Arguments: (name, kind) in order.
+type Signature = &'static [(&'static str, Kind)];
+
+/// The built-in functions: name, meaning and signature.
+const BUILTINS: &[(&str, Builtin, Signature)] = &[
+    ("vec2", Builtin::Vec2, &[("x", N), ("y", N)]),
+    ("vec3", Builtin::Vec3, &[("x", N), ("y", N), ("z", N)]),
+    ("deg", Builtin::Deg, &[("degrees", N)]),
+    ("sqrt", Builtin::Sqrt, &[("x", N)]),
+    ("sin", Builtin::Sin, &[("x", N)]),
+    ("cos", Builtin::Cos, &[("x", N)]),
+    ("abs", Builtin::Abs, &[("x", N)]),
+    ("min", Builtin::Min, &[("a", N), ("b", N)]),
+    ("max", Builtin::Max, &[("a", N), ("b", N)]),
+    // The range is optional.
     (
-        "capped_cone",
-        &[("half_h", N), ("r_bottom", N), ("r_top", N)],
+        "param",
+        Builtin::Param,
+        &[("default", N), ("range", Kind::Range)],
     ),
-    ("round_cone", &[("r_bottom", N), ("r_top", N), ("h", N)]),
-    ("plane", &[("normal", K3), ("offset", N)]),
-    ("hex_prism", &[("size", K2)]),
-    ("tri_prism", &[("size", K2)]),
-    ("capsule", &[("a", K3), ("b", K3), ("r", N)]),
-    ("ellipsoid", &[("radii", K3)]),
-    ("octahedron", &[("s", N)]),
-    ("pyramid", &[("h", N)]),
-    ("union", &[("a", S), ("b", S)]),
-    ("intersect", &[("a", S), ("b", S)]),
-    ("subtract", &[("a", S), ("b", S)]),
-    ("xor", &[("a", S), ("b", S)]),
-    ("smooth_union", &[("k", N), ("a", S), ("b", S)]),
-    ("smooth_intersect", &[("k", N), ("a", S), ("b", S)]),
-    ("smooth_subtract", &[("k", N), ("a", S), ("b", S)]),
+    (
+        "camera",
+        Builtin::Camera,
+        &[("position", K3), ("look_at", K3), ("zoom", N)],
+    ),
+    ("light", Builtin::Light, &[("direction", K3)]),
 ];
 
-/// Methods of shapes: name and (argument name, kind) list.
-const METHODS: &[(&str, &[(&str, Kind)])] = &[
-    ("translate", &[("v", K3)]),
-    ("rotate", &[("axis", K3), ("angle", N)]),
-    ("rotate_x", &[("angle", N)]),
-    ("rotate_y", &[("angle", N)]),
-    ("rotate_z", &[("angle", N)]),
-    ("scale", &[("s", N)]),
-    ("scale3", &[("v", K3)]),
-    ("mirror_x", &[]),
-    ("mirror_y", &[]),
-    ("mirror_z", &[]),
-    ("repeat", &[("period", K3)]),
-    ("repeat_limited", &[("period", K3), ("count", K3)]),
-    ("elongate", &[("v", K3)]),
-    ("round", &[("r", N)]),
-    ("onion", &[("t", N)]),
-    ("twist", &[("k", N)]),
-    ("bend", &[("k", N)]),
-    ("displace", &[("amp", N), ("freq", N)]),
-    ("color", &[("rgb", K3)]),
-];
+/// The named constants.
+pub const CONSTANTS: &[(&str, f32)] =
+    &[("PI", std::f32::consts::PI), ("TAU", std::f32::consts::TAU)];
 
-const CONSTANTS: &[(&str, f32)] = &[("PI", std::f32::consts::PI), ("TAU", std::f32::consts::TAU)];
+/// The built-in functions that are not shapes (numbers, vectors, parameters, camera, light),
+/// each as it is written: `vec3(x, y, z)`, `param(default, range)`.
+pub fn builtin_signatures() -> Vec<String> {
+    BUILTINS
+        .iter()
+        .map(|(name, _, sig)| {
+            let args: Vec<&str> = sig.iter().map(|a| a.0).collect();
+            format!("{name}({})", args.join(", "))
+        })
+        .collect()
+}
 
 pub(crate) fn parse(tokens: TokenStream, rust_blocks: bool) -> Result<Parsed, Failed> {
+    // The last token: errors at the end of the input point just past it.
+    let end = tokens.clone().into_iter().last().map(|t| match t {
+        TokenTree::Group(g) => g.span_close(),
+        t => t.span(),
+    });
     let mut p = State {
         env: HashMap::new(),
         spans: Vec::new(),
@@ -171,8 +213,11 @@ pub(crate) fn parse(tokens: TokenStream, rust_blocks: bool) -> Result<Parsed, Fa
         camera: None,
         light: None,
         rust_blocks: Vec::new(),
+        block_keys: Vec::new(),
         allow_blocks: rust_blocks,
         binding: None,
+        end,
+        depth: 0,
     };
     let result = (|input: ParseStream| Ok(p.scene(input))).parse2(tokens);
     let shape = match result {
@@ -189,6 +234,10 @@ pub(crate) fn parse(tokens: TokenStream, rust_blocks: bool) -> Result<Parsed, Fa
         }
     };
     let Some(shape) = shape else {
+        // Faults found while evaluating (constant arguments) are pushed as they are met:
+        // report everything in the order of the text.
+        p.errors
+            .sort_by_key(|e| (e.span.line, e.span.column, e.span.end_line));
         return Err(Failed {
             errors: p.errors,
             spans: p.spans,
@@ -212,9 +261,15 @@ struct State {
     camera: Option<Camera>,
     light: Option<glam::Vec3>,
     rust_blocks: Vec<RustBlock>,
+    /// The identity ([`Num`]'s key) of each Rust block's parameter, by block.
+    block_keys: Vec<usize>,
     allow_blocks: bool,
     /// The name of the `let` being parsed, for `param(..)` and Rust blocks.
     binding: Option<String>,
+    /// The span of the last token of the input.
+    end: Option<Span2>,
+    /// How many groups (parentheses) the parser is inside.
+    depth: u32,
 }
 
 fn parens<'a>(input: ParseStream<'a>) -> syn::Result<(Span2, ParseBuffer<'a>)> {
@@ -260,6 +315,11 @@ impl BinOp {
     }
 }
 
+/// Whether a range (`..`, `..=`, `...`) comes next.
+fn peek_range(input: ParseStream) -> bool {
+    input.peek(Token![..])
+}
+
 impl State {
     fn span(&mut self, s: Span2) -> Span {
         let index = self.spans.len() as u32;
@@ -275,6 +335,43 @@ impl State {
     fn err<T>(&mut self, s: Span2, message: impl Into<String>) -> R<T> {
         let span = self.span(s);
         Err(ParseError::at(span, message))
+    }
+
+    /// Whether `input` is the whole scene's stream, used up: syn places errors there at
+    /// line 1, column 1, and the parser places them just past the last token instead.
+    fn at_end(&self, input: ParseStream) -> bool {
+        self.depth == 0 && input.is_empty() && self.end.is_some()
+    }
+
+    /// The place just past the last token of the input (its token, for the macro).
+    fn end_span(&mut self) -> Span {
+        let last = self.end.unwrap_or_else(Span2::call_site);
+        let mut span = self.span(last);
+        let end = last.end();
+        span.line = end.line as u32;
+        span.column = end.column as u32 + 1;
+        span.end_line = span.line;
+        span.end_column = span.column + 1;
+        span
+    }
+
+    /// An error at what comes next in `input` (past the last token at the end of the input).
+    fn err_next<T>(&mut self, input: ParseStream, message: impl Into<String>) -> R<T> {
+        if self.at_end(input) {
+            let span = self.end_span();
+            return Err(ParseError::at(span, message));
+        }
+        let at = input.span();
+        self.err(at, message)
+    }
+
+    /// A syn error met while parsing `input`.
+    fn syn_error_in(&mut self, input: ParseStream, e: syn::Error) -> ParseError {
+        if self.at_end(input) {
+            let span = self.end_span();
+            return ParseError::at(span, e.to_string());
+        }
+        self.syn_error(e)
     }
 
     /// A scene: statements, then the shape.
@@ -296,8 +393,12 @@ impl State {
                 }
             }
         }
+        let nothing =
+            || -> R<Shape> { Ok(Shape::new(ShapeOp::Empty, Vec::new(), Span::default())) };
         match last {
             Some((Value::Shape(s), _)) => Ok(s),
+            // A poisoned shape was reported already: add nothing.
+            Some((Value::Poison, _)) if !self.errors.is_empty() => nothing(),
             Some((v, span)) => self.err(
                 span,
                 format!(
@@ -306,14 +407,20 @@ impl State {
                 ),
             ),
             // A last statement that failed was reported already: add nothing.
-            None if !self.errors.is_empty() => {
-                Ok(Shape::new(ShapeOp::Empty, Vec::new(), Span::default()))
-            }
+            None if !self.errors.is_empty() => nothing(),
             None => self.err(
                 last_statement,
                 "a scene must end with a shape (an expression without `;`)",
             ),
         }
+    }
+
+    fn range_outside_param<T>(&mut self, input: ParseStream) -> R<T> {
+        let at = input.span();
+        self.err(
+            at,
+            "a range `lo..hi` is only allowed as the range of a parameter: `param(0.5, 0.1..2.0)`",
+        )
     }
 
     /// One statement; returns the value of a trailing expression (no `;`).
@@ -329,28 +436,47 @@ impl State {
         if input.peek(Token![let]) {
             input
                 .parse::<Token![let]>()
-                .map_err(|e| self.syn_error(e))?;
-            let name: Ident = input.parse().map_err(|e| self.syn_error(e))?;
-            input.parse::<Token![=]>().map_err(|e| self.syn_error(e))?;
-            self.binding = Some(name.to_string());
+                .map_err(|e| self.syn_error_in(input, e))?;
+            let name: Ident = input.parse().map_err(|e| self.syn_error_in(input, e))?;
+            input
+                .parse::<Token![=]>()
+                .map_err(|e| self.syn_error_in(input, e))?;
+            let name = name.to_string();
+            self.binding = Some(name.clone());
             let value = self.expr(input);
             self.binding = None;
-            let (value, span) = value?;
+            // From here on a failure leaves the name bound to a poisoned value, so that its
+            // uses report nothing more.
+            let (value, span) = match value {
+                Ok(v) => v,
+                Err(e) => {
+                    self.env.insert(name, Value::Poison);
+                    return Err(e);
+                }
+            };
+            if peek_range(input) {
+                self.env.insert(name, Value::Poison);
+                return self.range_outside_param(input);
+            }
             if let Value::Unit = value {
+                self.env.insert(name, Value::Poison);
                 return self.err(span, "this statement has no value to bind");
             }
+            // The value is good even where the `;` is missing.
+            self.env.insert(name, value);
             if input.parse::<Token![;]>().is_err() {
-                let at = input.span();
-                return self.err(at, "expected `;` after `let`");
+                return self.err_next(input, "expected `;` after `let`");
             }
-            self.env.insert(name.to_string(), value);
             return Ok(None);
         }
         let (value, span) = self.expr(input)?;
+        if peek_range(input) {
+            return self.range_outside_param(input);
+        }
         if input.peek(Token![;]) {
             let _ = input.parse::<Token![;]>();
             return match value {
-                Value::Unit => Ok(None),
+                Value::Unit | Value::Poison => Ok(None),
                 v => self.err(
                     span,
                     format!("this statement computes {} and drops it; bind it with `let` or remove the `;` to make it the scene's shape", v.kind()),
@@ -421,6 +547,9 @@ impl State {
         (b, sb): (Value, Span2),
     ) -> R<(Value, Span2)> {
         let whole = sa.join(sb).unwrap_or(op_span);
+        if a.is_poison() || b.is_poison() {
+            return Ok((Value::Poison, whole));
+        }
         let span = self.span(whole);
         let num_op = match op {
             BinOp::Add => Some(NumOp::Add),
@@ -497,6 +626,7 @@ impl State {
                         .map(|n| Num::new(NumOp::Neg, vec![n], s))
                         .collect(),
                 ),
+                Value::Poison => Value::Poison,
                 other => return self.err(minus, format!("cannot negate {}", other.kind())),
             };
         }
@@ -505,9 +635,9 @@ impl State {
 
     fn postfix(&mut self, input: ParseStream) -> R<(Value, Span2)> {
         let (mut value, mut span) = self.primary(input)?;
-        while input.peek(Token![.]) {
+        while input.peek(Token![.]) && !peek_range(input) {
             let _ = input.parse::<Token![.]>();
-            let name: Ident = input.parse().map_err(|e| self.syn_error(e))?;
+            let name: Ident = input.parse().map_err(|e| self.syn_error_in(input, e))?;
             if !input.peek(syn::token::Paren) {
                 return self.err(
                     name.span(),
@@ -525,9 +655,26 @@ impl State {
     /// A parenthesised, comma-separated argument list.
     fn args(&mut self, input: ParseStream) -> R<(Vec<(Value, Span2)>, Span2)> {
         let (span, content) = parens(input).map_err(|e| self.syn_error(e))?;
+        self.depth += 1;
+        let args = self.arg_list(&content);
+        self.depth -= 1;
+        Ok((args?, span))
+    }
+
+    fn arg_list(&mut self, content: ParseStream) -> R<Vec<(Value, Span2)>> {
         let mut args = Vec::new();
         while !content.is_empty() {
-            args.push(self.expr(&content)?);
+            if peek_range(content) {
+                let at = content.span();
+                return self.err(at, "a range needs its lower end: write `lo..hi`");
+            }
+            let arg = self.expr(content)?;
+            let arg = if peek_range(content) {
+                self.range(content, arg)?
+            } else {
+                arg
+            };
+            args.push(arg);
             if content.is_empty() {
                 break;
             }
@@ -536,7 +683,54 @@ impl State {
                 return self.err(at, "expected `,` or `)` after an argument");
             }
         }
-        Ok((args, span))
+        Ok(args)
+    }
+
+    /// The rest of `lo..hi` or `lo..=hi`, after `lo`.
+    fn range(&mut self, content: ParseStream, (lo, lo_span): (Value, Span2)) -> R<(Value, Span2)> {
+        let dots = content.span();
+        if content.peek(Token![...]) {
+            return self.err(
+                dots,
+                "write a range as `lo..hi` (or `lo..=hi`), not `lo...hi`",
+            );
+        }
+        let parsed = if content.peek(Token![..=]) {
+            content.parse::<Token![..=]>().map(|_| ())
+        } else {
+            content.parse::<Token![..]>().map(|_| ())
+        };
+        parsed.map_err(|e| self.syn_error(e))?;
+        if content.is_empty() || content.peek(Token![,]) {
+            return self.err(dots, "a range needs its upper end: write `lo..hi`");
+        }
+        let (hi, hi_span) = self.expr(content)?;
+        if peek_range(content) {
+            let at = content.span();
+            return self.err(at, "a range has two ends: write `lo..hi`");
+        }
+        let whole = lo_span.join(hi_span).unwrap_or(lo_span);
+        match (lo, hi) {
+            (Value::Poison, _) | (_, Value::Poison) => Ok((Value::Poison, whole)),
+            (Value::Num(lo), Value::Num(hi)) => Ok((
+                Value::Range(Box::new(RangeValue {
+                    lo,
+                    lo_span,
+                    hi,
+                    hi_span,
+                    span: whole,
+                })),
+                whole,
+            )),
+            (Value::Num(_), other) => self.err(
+                hi_span,
+                format!("the ends of a range must be numbers, got {}", other.kind()),
+            ),
+            (other, _) => self.err(
+                lo_span,
+                format!("the ends of a range must be numbers, got {}", other.kind()),
+            ),
+        }
     }
 
     fn primary(&mut self, input: ParseStream) -> R<(Value, Span2)> {
@@ -567,12 +761,10 @@ impl State {
             if content.is_empty() {
                 return self.err(span, "expected an expression inside `(` `)`");
             }
-            let (value, _) = self.expr(&content)?;
-            if !content.is_empty() {
-                let at = content.span();
-                return self.err(at, "expected `)`");
-            }
-            return Ok((value, span));
+            self.depth += 1;
+            let inner = self.parenthesised(&content);
+            self.depth -= 1;
+            return Ok((inner?, span));
         }
         if input.peek(syn::token::Brace) {
             let (span, content) = braces(input).map_err(|e| self.syn_error(e))?;
@@ -587,14 +779,20 @@ impl State {
                 Some(name) => name,
                 None => format!("block_{}", self.rust_blocks.len()),
             };
+            let range = ParamRange::around(RUST_BLOCK_DEFAULT);
             self.rust_blocks.push(RustBlock {
                 param: name.clone(),
                 tokens,
+                range,
+                default: RUST_BLOCK_DEFAULT,
             });
             let s = self.span(span);
             // Its value is known only at run time; the compile-time checks of arguments
-            // (positive, non-zero) see 1.
-            return Ok((Value::Num(param_num(&name, RUST_BLOCK_DEFAULT, s)), span));
+            // (positive, non-zero) see RUST_BLOCK_DEFAULT. `param({ .. }, lo..hi)` gives it
+            // a range (see `param`).
+            let num = Num::param_at(&name, RUST_BLOCK_DEFAULT, range, s);
+            self.block_keys.push(num.key());
+            return Ok((Value::Num(num), span));
         }
         if input.peek(Ident) {
             let name: Ident = input.parse().map_err(|e| self.syn_error(e))?;
@@ -619,11 +817,26 @@ impl State {
                 let s = self.span(name.span());
                 return Ok((Value::Num(Num::constant_at(*c, s)), name.span()));
             }
-            if FUNCTIONS.iter().any(|(n, _)| *n == text) {
-                return self.err(
-                    name.span(),
-                    format!("`{text}` is a function: call it with `(..)`"),
-                );
+            match table::find(&text) {
+                Some(e) if e.form == Form::Method => {
+                    return self.err(
+                        name.span(),
+                        format!("`{text}` is a method: write `shape.{text}(..)`"),
+                    );
+                }
+                Some(_) => {
+                    return self.err(
+                        name.span(),
+                        format!("`{text}` is a function: call it with `(..)`"),
+                    );
+                }
+                None if BUILTINS.iter().any(|b| b.0 == text) => {
+                    return self.err(
+                        name.span(),
+                        format!("`{text}` is a function: call it with `(..)`"),
+                    );
+                }
+                None => {}
             }
             let known: Vec<&str> = self
                 .env
@@ -636,29 +849,48 @@ impl State {
                 format!("unknown name `{text}`{}", suggest(&text, known)),
             );
         }
-        let at = input.span();
         if input.is_empty() {
-            return self.err(at, "expected an expression, found the end of the input");
+            return self.err_next(input, "expected an expression, found the end of the input");
         }
+        let at = input.span();
         self.err(at, "expected a number, a name, a call or `(`")
     }
 
-    /// Checks arguments against a signature.
+    /// The inside of `( .. )`.
+    fn parenthesised(&mut self, content: ParseStream) -> R<Value> {
+        let (value, _) = self.expr(content)?;
+        if peek_range(content) {
+            return self.range_outside_param(content);
+        }
+        if !content.is_empty() {
+            let at = content.span();
+            return self.err(at, "expected `)`");
+        }
+        Ok(value)
+    }
+
+    /// Checks arguments against a signature; the arguments from `required` on may be left
+    /// out.
     fn check_args(
         &mut self,
         what: &str,
         sig: &[(&str, Kind)],
+        required: usize,
         args: &[(Value, Span2)],
         span: Span2,
     ) -> R<()> {
-        if args.len() != sig.len() {
+        if args.len() < required || args.len() > sig.len() {
             let names: Vec<&str> = sig.iter().map(|a| a.0).collect();
             let plural = if sig.len() == 1 { "" } else { "s" };
+            let count = if required < sig.len() {
+                format!("{required} or {}", sig.len())
+            } else {
+                sig.len().to_string()
+            };
             return self.err(
                 span,
                 format!(
-                    "`{what}` takes {} argument{plural} ({}), got {}",
-                    sig.len(),
+                    "`{what}` takes {count} argument{plural} ({}), got {}",
                     names.join(", "),
                     args.len()
                 ),
@@ -682,78 +914,71 @@ impl State {
 
     fn call(&mut self, name: &Ident, args: Vec<(Value, Span2)>, span: Span2) -> R<Value> {
         let text = name.to_string();
-        let s = self.span(span);
-        if text == "union" || text == "intersect" {
-            if args.is_empty() {
-                return self.err(span, format!("`{text}` needs at least one shape"));
-            }
-            let mut shapes = Vec::new();
-            for (i, (v, vs)) in args.into_iter().enumerate() {
-                match v {
-                    Value::Shape(sh) => shapes.push(sh),
-                    other => {
-                        return self.err(
-                            vs,
-                            format!(
-                                "argument {} of `{text}` must be a shape, got {}",
-                                i + 1,
-                                other.kind()
-                            ),
-                        );
-                    }
-                }
-            }
-            let op = if text == "union" {
-                ShapeOp::Union
-            } else {
-                ShapeOp::Intersect
-            };
-            return Ok(Value::Shape(Shape::new(op, shapes, s)));
+        if let Some(&(_, builtin, sig)) = BUILTINS.iter().find(|b| b.0 == text) {
+            return self.builtin(builtin, &text, sig, args, span);
         }
-        let Some((_, sig)) = FUNCTIONS.iter().find(|(n, _)| *n == text) else {
-            let known = FUNCTIONS.iter().map(|f| f.0).chain(["union", "intersect"]);
-            let hint = if METHODS.iter().any(|m| m.0 == text) {
-                format!("; `{text}` is a method: write `shape.{text}(..)`")
-            } else {
-                suggest(&text, known.collect())
-            };
-            return self.err(name.span(), format!("unknown function `{text}`{hint}"));
+        if let Some(entry) = table::find(&text) {
+            return self.shape_call(entry, name, args, span);
+        }
+        let known = BUILTINS.iter().map(|b| b.0).chain(
+            table::ENTRIES
+                .iter()
+                .filter(|e| e.form != Form::Method)
+                .map(|e| e.name),
+        );
+        let hint = suggest(&text, known.collect());
+        self.err(name.span(), format!("unknown function `{text}`{hint}"))
+    }
+
+    /// A built-in function: arithmetic, vectors, `param`, `camera`, `light`.
+    fn builtin(
+        &mut self,
+        builtin: Builtin,
+        text: &str,
+        sig: &[(&str, Kind)],
+        args: Vec<(Value, Span2)>,
+        span: Span2,
+    ) -> R<Value> {
+        let required = if builtin == Builtin::Param {
+            1
+        } else {
+            sig.len()
         };
-        self.check_args(&text, sig, &args, span)?;
+        self.check_args(text, sig, required, &args, span)?;
+        if args.iter().any(|(v, _)| v.is_poison()) {
+            return Ok(match builtin {
+                Builtin::Camera | Builtin::Light => Value::Unit,
+                _ => Value::Poison,
+            });
+        }
+        let s = self.span(span);
+        let spans: Vec<Span2> = args.iter().map(|a| a.1).collect();
         let mut a = Args(args.into_iter().map(|(v, _)| v).collect());
-        let shape = |op: ShapeOp, children: Vec<Shape>| Value::Shape(Shape::new(op, children, s));
         let num1 = |op: NumOp, a: &mut Args| Value::Num(Num::new(op, vec![a.num(0)], s));
-        Ok(match text.as_str() {
-            "vec2" => Value::Vec(vec![a.num(0), a.num(1)]),
-            "vec3" => Value::Vec(vec![a.num(0), a.num(1), a.num(2)]),
-            "deg" => Value::Num(Num::new(
+        let num2 = |op: NumOp, a: &mut Args| Value::Num(Num::new(op, vec![a.num(0), a.num(1)], s));
+        Ok(match builtin {
+            Builtin::Vec2 => Value::Vec(vec![a.num(0), a.num(1)]),
+            Builtin::Vec3 => Value::Vec(vec![a.num(0), a.num(1), a.num(2)]),
+            Builtin::Deg => Value::Num(Num::new(
                 NumOp::Mul,
                 vec![a.num(0), Num::constant_at(std::f32::consts::PI / 180.0, s)],
                 s,
             )),
-            "sqrt" => num1(NumOp::Sqrt, &mut a),
-            "sin" => num1(NumOp::Sin, &mut a),
-            "cos" => num1(NumOp::Cos, &mut a),
-            "abs" => num1(NumOp::Abs, &mut a),
-            "min" => Value::Num(Num::new(NumOp::Min, vec![a.num(0), a.num(1)], s)),
-            "max" => Value::Num(Num::new(NumOp::Max, vec![a.num(0), a.num(1)], s)),
-            "param" => {
+            Builtin::Sqrt => num1(NumOp::Sqrt, &mut a),
+            Builtin::Sin => num1(NumOp::Sin, &mut a),
+            Builtin::Cos => num1(NumOp::Cos, &mut a),
+            Builtin::Abs => num1(NumOp::Abs, &mut a),
+            Builtin::Min => num2(NumOp::Min, &mut a),
+            Builtin::Max => num2(NumOp::Max, &mut a),
+            Builtin::Param => {
                 let Some(binding) = self.binding.take() else {
                     return self.err(span, "`param(..)` must be the value of a `let`, which names it: `let r = param(1.0);`");
                 };
                 let default = a.num(0);
-                let Some(d) = default.as_const() else {
-                    return self.err(span, "the default of `param(..)` must be a constant");
-                };
-                if !d.is_finite() {
-                    return self.err(
-                        span,
-                        format!("the default of parameter `{binding}` is not finite ({d})"),
-                    );
-                }
-                Value::Num(param_num(&binding, d, s))
+                let range = a.range(1);
+                self.param(binding, default, spans[0], range, s, span)?
             }
-            "camera" => {
+            Builtin::Camera => {
                 let (pos, at, zoom) = (a.v3(0), a.v3(1), a.num(2));
                 let (Some(position), Some(look_at), Some(zoom)) =
                     (pos.as_const(), at.as_const(), zoom.as_const())
@@ -774,7 +999,7 @@ impl State {
                 self.camera = Some(camera);
                 Value::Unit
             }
-            "light" => {
+            Builtin::Light => {
                 let Some(dir) = a.v3(0).as_const() else {
                     return self.err(span, "the light direction must be constant");
                 };
@@ -784,113 +1009,164 @@ impl State {
                 self.light = Some(dir);
                 Value::Unit
             }
-            "empty" => shape(ShapeOp::Empty, vec![]),
-            "sphere" => shape(ShapeOp::Sphere { r: a.num(0) }, vec![]),
-            "box3" => shape(ShapeOp::Box3 { half: a.v3(0) }, vec![]),
-            "round_box" => shape(
-                ShapeOp::RoundBox {
-                    half: a.v3(0),
-                    r: a.num(1),
-                },
-                vec![],
-            ),
-            "box_frame" => shape(
-                ShapeOp::BoxFrame {
-                    half: a.v3(0),
-                    e: a.num(1),
-                },
-                vec![],
-            ),
-            "torus" => shape(
-                ShapeOp::Torus {
-                    major: a.num(0),
-                    minor: a.num(1),
-                },
-                vec![],
-            ),
-            "capped_torus" => shape(
-                ShapeOp::CappedTorus {
-                    angle: a.num(0),
-                    major: a.num(1),
-                    minor: a.num(2),
-                },
-                vec![],
-            ),
-            "link" => shape(
-                ShapeOp::Link {
-                    half_len: a.num(0),
-                    major: a.num(1),
-                    minor: a.num(2),
-                },
-                vec![],
-            ),
-            "cylinder" => shape(
-                ShapeOp::Cylinder {
-                    r: a.num(0),
-                    half_h: a.num(1),
-                },
-                vec![],
-            ),
-            "infinite_cylinder" => shape(ShapeOp::InfiniteCylinder { r: a.num(0) }, vec![]),
-            "cone" => shape(
-                ShapeOp::Cone {
-                    angle: a.num(0),
-                    h: a.num(1),
-                },
-                vec![],
-            ),
-            "capped_cone" => shape(
-                ShapeOp::CappedCone {
-                    half_h: a.num(0),
-                    r_bottom: a.num(1),
-                    r_top: a.num(2),
-                },
-                vec![],
-            ),
-            "round_cone" => shape(
-                ShapeOp::RoundCone {
-                    r_bottom: a.num(0),
-                    r_top: a.num(1),
-                    h: a.num(2),
-                },
-                vec![],
-            ),
-            "plane" => shape(
-                ShapeOp::Plane {
-                    normal: a.v3(0),
-                    offset: a.num(1),
-                },
-                vec![],
-            ),
-            "hex_prism" => shape(ShapeOp::HexPrism { size: a.v2(0) }, vec![]),
-            "tri_prism" => shape(ShapeOp::TriPrism { size: a.v2(0) }, vec![]),
-            "capsule" => shape(
-                ShapeOp::Capsule {
-                    a: a.v3(0),
-                    b: a.v3(1),
-                    r: a.num(2),
-                },
-                vec![],
-            ),
-            "ellipsoid" => shape(ShapeOp::Ellipsoid { radii: a.v3(0) }, vec![]),
-            "octahedron" => shape(ShapeOp::Octahedron { s: a.num(0) }, vec![]),
-            "pyramid" => shape(ShapeOp::Pyramid { h: a.num(0) }, vec![]),
-            "subtract" => shape(ShapeOp::Subtract, vec![a.shape(0), a.shape(1)]),
-            "xor" => shape(ShapeOp::Xor, vec![a.shape(0), a.shape(1)]),
-            "smooth_union" => shape(
-                ShapeOp::SmoothUnion { k: a.num(0) },
-                vec![a.shape(1), a.shape(2)],
-            ),
-            "smooth_intersect" => shape(
-                ShapeOp::SmoothIntersect { k: a.num(0) },
-                vec![a.shape(1), a.shape(2)],
-            ),
-            "smooth_subtract" => shape(
-                ShapeOp::SmoothSubtract { k: a.num(0) },
-                vec![a.shape(1), a.shape(2)],
-            ),
-            other => return self.err(name.span(), format!("`{other}` cannot be called here")),
         })
+    }
+
+    /// `let name = param(default)` or `param(default, lo..hi)`; the default may be a Rust
+    /// block (inside `sdf!{}`), which then takes the range.
+    fn param(
+        &mut self,
+        name: String,
+        default: Num,
+        default_span: Span2,
+        range: Option<RangeValue>,
+        s: Span,
+        span: Span2,
+    ) -> R<Value> {
+        let block = self.block_of(&default, &name);
+        let d = match (default.as_const(), block) {
+            (Some(d), _) => d,
+            (None, Some(_)) => RUST_BLOCK_DEFAULT,
+            (None, None) => {
+                let what = if self.allow_blocks {
+                    "the default of `param(..)` must be a constant or a braced Rust expression `{ .. }`"
+                } else {
+                    "the default of `param(..)` must be a constant"
+                };
+                return self.err(default_span, what);
+            }
+        };
+        if !d.is_finite() {
+            return self.err(
+                span,
+                format!("the default of parameter `{name}` is not finite ({d})"),
+            );
+        }
+        let range = match range {
+            None => ParamRange::around(d),
+            Some(r) => self.range_of(&name, &r)?,
+        };
+        let d = match block {
+            Some(i) => {
+                let d = RUST_BLOCK_DEFAULT.clamp(range.min, range.max);
+                self.rust_blocks[i].range = range;
+                self.rust_blocks[i].default = d;
+                d
+            }
+            None if !range.contains(d) => {
+                return self.err(
+                    default_span,
+                    format!("the default of parameter `{name}` ({d}) is outside its range {range}"),
+                );
+            }
+            None => d,
+        };
+        Ok(Value::Num(Num::param_at(&name, d, range, s)))
+    }
+
+    /// The Rust block whose parameter `n` is, if it is one (and named `name`).
+    fn block_of(&self, n: &Num, name: &str) -> Option<usize> {
+        let i = self.block_keys.iter().rposition(|&k| k == n.key())?;
+        (self.rust_blocks[i].param == name).then_some(i)
+    }
+
+    /// The range of parameter `name`: constant, finite ends, the first no larger.
+    fn range_of(&mut self, name: &str, r: &RangeValue) -> R<ParamRange> {
+        let mut end = |n: &Num, at: Span2, which: &str| -> R<f32> {
+            match n.as_const() {
+                None => self.err(
+                    at,
+                    format!(
+                        "the {which} end of the range of parameter `{name}` must be a constant"
+                    ),
+                ),
+                Some(v) if !v.is_finite() => self.err(
+                    at,
+                    format!(
+                        "the {which} end of the range of parameter `{name}` is not finite ({v})"
+                    ),
+                ),
+                Some(v) => Ok(v),
+            }
+        };
+        let lo = end(&r.lo, r.lo_span, "lower")?;
+        let hi = end(&r.hi, r.hi_span, "upper")?;
+        if lo > hi {
+            return self.err(
+                r.span,
+                format!(
+                    "the range of parameter `{name}` is reversed ({lo} > {hi}): write the smaller end first"
+                ),
+            );
+        }
+        Ok(ParamRange::new(lo, hi))
+    }
+
+    /// A call of a primitive or combination from the table.
+    fn shape_call(
+        &mut self,
+        entry: &'static Entry,
+        name: &Ident,
+        args: Vec<(Value, Span2)>,
+        span: Span2,
+    ) -> R<Value> {
+        let text = entry.name;
+        match entry.form {
+            Form::Method => {
+                return self.err(
+                    name.span(),
+                    format!(
+                        "unknown function `{text}`; `{text}` is a method: write `shape.{text}(..)`"
+                    ),
+                );
+            }
+            Form::Nary => {
+                if args.is_empty() {
+                    return self.err(span, format!("`{text}` needs at least one shape"));
+                }
+                let mut shapes = Vec::new();
+                let mut poisoned = false;
+                for (i, (v, vs)) in args.into_iter().enumerate() {
+                    match v {
+                        Value::Shape(sh) => shapes.push(sh),
+                        Value::Poison => poisoned = true,
+                        other => {
+                            return self.err(
+                                vs,
+                                format!(
+                                    "argument {} of `{text}` must be a shape, got {}",
+                                    i + 1,
+                                    other.kind()
+                                ),
+                            );
+                        }
+                    }
+                }
+                if poisoned {
+                    return Ok(Value::Poison);
+                }
+                let s = self.span(span);
+                let op = self.build(entry, Vec::new(), s, span)?;
+                return Ok(Value::Shape(Shape::new(op, shapes, s)));
+            }
+            Form::Primitive | Form::Binary => {}
+        }
+        let sig = signature(entry);
+        self.check_args(text, &sig, sig.len(), &args, span)?;
+        if args.iter().any(|(v, _)| v.is_poison()) {
+            return Ok(Value::Poison);
+        }
+        let s = self.span(span);
+        let mut values = args.into_iter().map(|(v, _)| v);
+        let params: Vec<Value> = values.by_ref().take(entry.params.len()).collect();
+        let children: Vec<Shape> = values
+            .filter_map(|v| match v {
+                Value::Shape(sh) => Some(sh),
+                _ => None,
+            })
+            .collect();
+        let op = self.build(entry, params, s, span)?;
+        Ok(Value::Shape(Shape::new(op, children, s)))
     }
 
     fn method(
@@ -902,79 +1178,118 @@ impl State {
         span: Span2,
     ) -> R<Value> {
         let text = name.to_string();
-        let Some((_, sig)) = METHODS.iter().find(|(n, _)| *n == text) else {
-            let known = METHODS.iter().map(|m| m.0).collect();
-            return self.err(
-                name.span(),
-                format!("unknown method `{text}`{}", suggest(&text, known)),
-            );
+        let entry = match table::find(&text) {
+            Some(e) if e.form == Form::Method => e,
+            Some(_) => {
+                return self.err(
+                    name.span(),
+                    format!("unknown method `{text}`; `{text}` is a function: write `{text}(..)`"),
+                );
+            }
+            None => {
+                let known = table::ENTRIES
+                    .iter()
+                    .filter(|e| e.form == Form::Method)
+                    .map(|e| e.name)
+                    .collect();
+                return self.err(
+                    name.span(),
+                    format!("unknown method `{text}`{}", suggest(&text, known)),
+                );
+            }
         };
-        let Value::Shape(child) = receiver else {
+        let child = match receiver {
+            Value::Shape(child) => Some(child),
+            Value::Poison => None,
+            other => {
+                return self.err(
+                    receiver_span,
+                    format!("`.{text}(..)` applies to a shape, not to {}", other.kind()),
+                );
+            }
+        };
+        let sig = signature(entry);
+        self.check_args(&text, &sig, sig.len(), &args, span)?;
+        let Some(child) = child else {
+            return Ok(Value::Poison);
+        };
+        if args.iter().any(|(v, _)| v.is_poison()) {
+            return Ok(Value::Poison);
+        }
+        let s = self.span(span);
+        let params = args.into_iter().map(|(v, _)| v).collect();
+        let op = self.build(entry, params, s, span)?;
+        Ok(Value::Shape(Shape::new(op, vec![child], s)))
+    }
+
+    /// Builds an entry's operation from type-checked arguments, and checks its constant
+    /// arguments against the table's rules (the faults are recorded; the shape is still
+    /// built, so that parsing goes on without cascading errors).
+    fn build(
+        &mut self,
+        entry: &'static Entry,
+        params: Vec<Value>,
+        s: Span,
+        span: Span2,
+    ) -> R<ShapeOp> {
+        let values: Option<Vec<ArgValue>> = params.into_iter().map(arg_value).collect();
+        let Some(op) = values.and_then(|v| entry.build(v, s)) else {
             return self.err(
-                receiver_span,
+                span,
                 format!(
-                    "`.{text}(..)` applies to a shape, not to {}",
-                    receiver.kind()
+                    "internal error: the arguments of `{}` do not fit its table entry",
+                    entry.name
                 ),
             );
         };
-        self.check_args(&text, sig, &args, span)?;
-        let s = self.span(span);
-        let mut a = Args(args.into_iter().map(|(v, _)| v).collect());
-        let unit = |x: f32, y: f32, z: f32| V3 {
-            x: Num::constant_at(x, s),
-            y: Num::constant_at(y, s),
-            z: Num::constant_at(z, s),
-        };
-        let op = match text.as_str() {
-            "translate" => ShapeOp::Translate { v: a.v3(0) },
-            "rotate" => ShapeOp::Rotate {
-                axis: a.v3(0),
-                angle: a.num(1),
-            },
-            "rotate_x" => ShapeOp::Rotate {
-                axis: unit(1.0, 0.0, 0.0),
-                angle: a.num(0),
-            },
-            "rotate_y" => ShapeOp::Rotate {
-                axis: unit(0.0, 1.0, 0.0),
-                angle: a.num(0),
-            },
-            "rotate_z" => ShapeOp::Rotate {
-                axis: unit(0.0, 0.0, 1.0),
-                angle: a.num(0),
-            },
-            "scale" => ShapeOp::Scale { s: a.num(0) },
-            "scale3" => ShapeOp::Scale3 { v: a.v3(0) },
-            "mirror_x" => ShapeOp::Mirror { axis: Axis::X },
-            "mirror_y" => ShapeOp::Mirror { axis: Axis::Y },
-            "mirror_z" => ShapeOp::Mirror { axis: Axis::Z },
-            "repeat" => ShapeOp::Repeat { period: a.v3(0) },
-            "repeat_limited" => ShapeOp::RepeatLimited {
-                period: a.v3(0),
-                count: a.v3(1),
-            },
-            "elongate" => ShapeOp::Elongate { v: a.v3(0) },
-            "round" => ShapeOp::Round { r: a.num(0) },
-            "onion" => ShapeOp::Onion { t: a.num(0) },
-            "twist" => ShapeOp::Twist { k: a.num(0) },
-            "bend" => ShapeOp::Bend { k: a.num(0) },
-            "displace" => ShapeOp::Displace {
-                amp: a.num(0),
-                freq: a.num(1),
-            },
-            _ => ShapeOp::Color { rgb: a.v3(0) },
-        };
-        Ok(Value::Shape(Shape::new(op, vec![child], s)))
+        let name = op.name();
+        for arg in op.args() {
+            for fault in arg.check_constants(name) {
+                self.errors.push(ParseError::at(fault.span, fault.message));
+            }
+        }
+        Ok(op)
     }
 }
 
-/// Type-checked arguments, taken out by position.
+/// An entry's argument list as the parser checks it: its parameters, then its shapes.
+fn signature(entry: &Entry) -> Vec<(&'static str, Kind)> {
+    let mut sig: Vec<(&str, Kind)> = entry
+        .params
+        .iter()
+        .map(|f| (f.name, Kind::of(f.kind)))
+        .collect();
+    if entry.form == Form::Binary {
+        sig.extend([("a", Kind::S), ("b", Kind::S)]);
+    }
+    sig
+}
+
+/// A type-checked number or vector as the table's constructors take it.
+fn arg_value(v: Value) -> Option<ArgValue> {
+    match v {
+        Value::Num(n) => Some(ArgValue::Num(n)),
+        Value::Vec(c) => {
+            let mut c = c.into_iter();
+            match (c.next(), c.next(), c.next(), c.next()) {
+                (Some(x), Some(y), None, None) => Some(ArgValue::V2(V2 { x, y })),
+                (Some(x), Some(y), Some(z), None) => Some(ArgValue::V3(V3 { x, y, z })),
+                _ => None,
+            }
+        }
+        _ => None,
+    }
+}
+
+/// Type-checked arguments of a built-in, taken out by position.
 struct Args(Vec<Value>);
 
 impl Args {
     fn take(&mut self, i: usize) -> Value {
-        std::mem::replace(&mut self.0[i], Value::Unit)
+        match self.0.get_mut(i) {
+            Some(v) => std::mem::replace(v, Value::Unit),
+            None => Value::Unit,
+        }
     }
     fn num(&mut self, i: usize) -> Num {
         match self.take(i) {
@@ -982,36 +1297,26 @@ impl Args {
             _ => unreachable!("arguments are checked against the signature first"),
         }
     }
-    fn vec(&mut self, i: usize) -> Vec<Num> {
+    fn range(&mut self, i: usize) -> Option<RangeValue> {
         match self.take(i) {
-            Value::Vec(v) => v,
-            _ => unreachable!("arguments are checked against the signature first"),
+            Value::Range(r) => Some(*r),
+            _ => None,
         }
-    }
-    fn v2(&mut self, i: usize) -> V2 {
-        let mut v = self.vec(i).into_iter();
-        let (x, y) = (v.next().expect("2"), v.next().expect("2"));
-        V2 { x, y }
     }
     fn v3(&mut self, i: usize) -> V3 {
-        let mut v = self.vec(i).into_iter();
-        let (x, y, z) = (
-            v.next().expect("3"),
-            v.next().expect("3"),
-            v.next().expect("3"),
-        );
-        V3 { x, y, z }
-    }
-    fn shape(&mut self, i: usize) -> Shape {
         match self.take(i) {
-            Value::Shape(s) => s,
+            Value::Vec(v) => {
+                let mut v = v.into_iter();
+                let (x, y, z) = (
+                    v.next().expect("3"),
+                    v.next().expect("3"),
+                    v.next().expect("3"),
+                );
+                V3 { x, y, z }
+            }
             _ => unreachable!("arguments are checked against the signature first"),
         }
     }
-}
-
-fn param_num(name: &str, default: f32, span: Span) -> Num {
-    Num::param_at(name, default, ParamRange::around(default), span)
 }
 
 /// "; did you mean `x`?" for the closest known name within two edits.
