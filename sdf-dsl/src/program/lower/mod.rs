@@ -19,6 +19,7 @@ use super::expr::{Cx, E};
 use super::{Id, Inst, Outputs, Param, Program};
 use crate::eval::Interval;
 use crate::num::{Num, NumOp, ParamRange, V2, V3};
+use crate::shape::table::Rule as ArgRule;
 use crate::shape::{Shape, ShapeOp};
 use crate::span::Span;
 
@@ -98,14 +99,6 @@ struct Lowered {
 enum Task<'s> {
     Enter(&'s Shape, Id),
     Exit(&'s Shape, Id),
-}
-
-/// How an argument is constrained.
-#[derive(Clone, Copy, PartialEq)]
-enum Rule {
-    Any,
-    Positive,
-    NonNegative,
 }
 
 struct Lowerer<'c> {
@@ -260,77 +253,25 @@ impl<'c> Lowerer<'c> {
         Ok(self.cx.push(Inst::Param(index)))
     }
 
-    /// Lowers an argument and checks it against `rule` for every value of the parameters it
-    /// reads (their ranges), returning the interval of values it can take: the analyses use
-    /// that interval, so what they prove holds wherever the parameters may be set.
-    fn arg(
-        &mut self,
-        n: &Num,
-        rule: Rule,
-        what: &str,
-        op: &ShapeOp,
-    ) -> Result<(E<'c>, Interval), LowerError> {
-        let e = self.num(n)?;
-        let v = n.range();
-        let bad = match rule {
-            Rule::Any => None,
-            Rule::Positive if v.lo.is_nan() || v.lo <= 0.0 => Some("positive"),
-            Rule::NonNegative if v.lo.is_nan() || v.lo < 0.0 => Some("zero or positive"),
-            _ => None,
-        };
-        if let Some(must) = bad {
-            let message = format!("the {what} of `{}` must be {must}", op.name());
-            return Err(out_of_range(n, message, v.lo));
-        }
-        Ok((e, v))
+    /// Lowers an argument (checked by [`check_args`] already), with the interval of values
+    /// it can take over its parameters' ranges: the analyses use that interval, so what they
+    /// prove holds wherever the parameters may be set.
+    fn arg(&mut self, n: &Num) -> Result<(E<'c>, Interval), LowerError> {
+        Ok((self.num(n)?, n.range()))
     }
 
-    fn arg2(
-        &mut self,
-        v: &V2,
-        rule: Rule,
-        what: &str,
-        op: &ShapeOp,
-    ) -> Result<(E<'c>, [Interval; 2]), LowerError> {
-        let (x, vx) = self.arg(&v.x, rule, what, op)?;
-        let (y, vy) = self.arg(&v.y, rule, what, op)?;
+    fn arg2(&mut self, v: &V2) -> Result<(E<'c>, [Interval; 2]), LowerError> {
+        let (x, vx) = self.arg(&v.x)?;
+        let (y, vy) = self.arg(&v.y)?;
         Ok((self.cx.vec2(x, y), [vx, vy]))
     }
 
     /// A vector argument and the box of values it can take.
-    fn arg3(
-        &mut self,
-        v: &V3,
-        rule: Rule,
-        what: &str,
-        op: &ShapeOp,
-    ) -> Result<(E<'c>, Aabb), LowerError> {
-        let (x, vx) = self.arg(&v.x, rule, what, op)?;
-        let (y, vy) = self.arg(&v.y, rule, what, op)?;
-        let (z, vz) = self.arg(&v.z, rule, what, op)?;
-        let range = Aabb::new(
-            DVec3::new(vx.lo, vy.lo, vz.lo),
-            DVec3::new(vx.hi, vy.hi, vz.hi),
-        );
-        Ok((self.cx.vec3(x, y, z), range))
-    }
-
-    /// A vector argument that must not be zero (a rotation axis, a plane normal) for any
-    /// value of its parameters.
-    fn direction(&mut self, v: &V3, what: &str, op: &ShapeOp) -> Result<E<'c>, LowerError> {
-        let (e, range) = self.arg3(v, Rule::Any, what, op)?;
-        if range.contains(DVec3::ZERO) {
-            let message = if v.as_const().is_some() {
-                format!("the {what} of `{}` is zero", op.name())
-            } else {
-                format!(
-                    "the {what} of `{}` can be zero for some values of its parameters in their ranges",
-                    op.name()
-                )
-            };
-            return Err(error(LowerErrorKind::OutOfRange, v.span(), message));
-        }
-        Ok(e)
+    fn arg3(&mut self, v: &V3) -> Result<(E<'c>, Aabb), LowerError> {
+        let (x, _) = self.arg(&v.x)?;
+        let (y, _) = self.arg(&v.y)?;
+        let (z, _) = self.arg(&v.z)?;
+        Ok((self.cx.vec3(x, y, z), range3(v)))
     }
 
     fn white(&self) -> Id {
@@ -350,6 +291,7 @@ impl<'c> Lowerer<'c> {
                         values.push(done.clone());
                         continue;
                     }
+                    check_args(s.op())?;
                     if s.children().is_empty() {
                         let l = self.leaf(s, p)?;
                         self.check(s.span())?;
@@ -405,9 +347,47 @@ fn is_identifier(name: &str) -> bool {
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
+/// Checks every argument of `op` against its rule in the table of operations, for every
+/// value of the parameters it reads: a radius must be positive over the whole range of the
+/// parameters that make it, a plane's normal can be zero for none of their values.
+fn check_args(op: &ShapeOp) -> Result<(), LowerError> {
+    for arg in op.args() {
+        let (rule, message) = (
+            arg.field.rule,
+            arg.field.rule.message(arg.field.what, op.name()),
+        );
+        if rule == ArgRule::NonZero {
+            let ranges: Vec<Interval> = arg.value.components().map(Num::range).collect();
+            let lo: Vec<f64> = ranges.iter().map(|r| r.lo).collect();
+            let hi: Vec<f64> = ranges.iter().map(|r| r.hi).collect();
+            if !rule.admits_vector(&lo, &hi) {
+                let constant = arg.value.components().all(Num::is_const);
+                let message = if constant {
+                    message
+                } else {
+                    format!("{message} for some values of its parameters in their ranges")
+                };
+                let span = arg.value.components().map(Num::span).reduce(Span::join);
+                let span = span.expect("a vector has components");
+                return Err(error(LowerErrorKind::OutOfRange, span, message));
+            }
+            continue;
+        }
+        for n in arg.value.components() {
+            let v = n.range();
+            if !rule.admits(v.lo, v.hi) {
+                return Err(out_of_range(n, message, v.lo));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The error for an argument `n` whose value can be `reached` and breaks `message`'s rule:
 /// the value itself for a constant, else the parameters that reach it and their ranges.
 fn out_of_range(n: &Num, message: String, reached: f64) -> LowerError {
+    // As f32, the numbers of the scene (the parser prints constants so too).
+    let reached = reached as f32;
     let message = if n.is_const() {
         format!("{message}, got {reached}")
     } else {

@@ -7,9 +7,7 @@ use super::super::Id;
 use super::super::analysis::{Aabb, Exactness, ShapeInfo};
 use super::super::analysis::{hull_all, intersect_all};
 use super::super::expr::{Cx, E};
-use super::{
-    LowerError, LowerErrorKind, Lowered, Lowerer, Rule, error, magnitude, magnitudes, range3,
-};
+use super::{LowerError, LowerErrorKind, Lowered, Lowerer, error, magnitude, magnitudes, range3};
 use crate::shape::{Shape, ShapeOp};
 
 impl<'c> Lowerer<'c> {
@@ -41,20 +39,20 @@ impl<'c> Lowerer<'c> {
                 }
             }
             Translate { v } => {
-                let (v, _) = self.arg3(v, Rule::Any, "offset", op)?;
+                let (v, _) = self.arg3(v)?;
                 one(p - v)
             }
             Rotate { axis, angle } => {
-                let k = self.direction(axis, "axis", op)?;
-                let (a, _) = self.arg(angle, Rule::Any, "angle", op)?;
+                let k = self.arg3(axis)?.0;
+                let (a, _) = self.arg(angle)?;
                 one(rotate_inverse(cx, p, k, a))
             }
             Scale { s: f } => {
-                let (f, _) = self.arg(f, Rule::Positive, "factor", op)?;
+                let (f, _) = self.arg(f)?;
                 one(p / f)
             }
             Scale3 { v } => {
-                let (v, _) = self.arg3(v, Rule::Positive, "factors", op)?;
+                let (v, _) = self.arg3(v)?;
                 one(p / v)
             }
             Mirror { axis } => {
@@ -68,7 +66,7 @@ impl<'c> Lowerer<'c> {
                 one(cx.vec3(c[0], c[1], c[2]))
             }
             Repeat { period } => {
-                let (c, _) = self.arg3(period, Rule::NonNegative, "period", op)?;
+                let (c, _) = self.arg3(period)?;
                 let q = [0, 1, 2].map(|i| {
                     let (pi, ci) = (p.comp(i), c.comp(i));
                     if ci.as_const() == Some(0.0) {
@@ -80,8 +78,8 @@ impl<'c> Lowerer<'c> {
                 one(cx.vec3(q[0], q[1], q[2]))
             }
             RepeatLimited { period, count } => {
-                let (c, _) = self.arg3(period, Rule::NonNegative, "period", op)?;
-                let (l, _) = self.arg3(count, Rule::NonNegative, "count", op)?;
+                let (c, _) = self.arg3(period)?;
+                let (l, _) = self.arg3(count)?;
                 if let Some(n) = count.as_const()
                     && n.fract() != glam::Vec3::ZERO
                 {
@@ -106,19 +104,19 @@ impl<'c> Lowerer<'c> {
                 one(cx.vec3(q[0], q[1], q[2]))
             }
             Elongate { v } => {
-                let (h, _) = self.arg3(v, Rule::NonNegative, "extent", op)?;
+                let (h, _) = self.arg3(v)?;
                 let q = p.abs() - h;
                 one(p.sign() * q.max(0.0))
             }
             Round { .. } | Onion { .. } | Displace { .. } | Color { .. } => one(p),
             Twist { k } => {
-                let (k, _) = self.arg(k, Rule::Any, "rate", op)?;
+                let (k, _) = self.arg(k)?;
                 let a = k * p.y();
                 let (c, sn) = (a.cos(), a.sin());
                 one(cx.vec3(c * p.x() - sn * p.z(), p.y(), sn * p.x() + c * p.z()))
             }
             Bend { k } => {
-                let (k, _) = self.arg(k, Rule::Any, "rate", op)?;
+                let (k, _) = self.arg(k)?;
                 let a = k * p.x();
                 let (c, sn) = (a.cos(), a.sin());
                 one(cx.vec3(c * p.x() - sn * p.y(), sn * p.x() + c * p.y(), p.z()))
@@ -189,7 +187,7 @@ impl<'c> Lowerer<'c> {
                 lowered(dist, cx.select(near, c(1), c(0)), info)
             }
             SmoothUnion { k } | SmoothIntersect { k } | SmoothSubtract { k } => {
-                let (k, kv) = self.arg(k, Rule::Positive, "blend radius", op)?;
+                let (k, kv) = self.arg(k)?;
                 let (a, b) = (d(0), d(1));
                 // The smooth union reads at most k/4 below the union; the smooth intersection
                 // and subtraction read no lower than their sharp forms.
@@ -258,7 +256,7 @@ impl<'c> Lowerer<'c> {
                 unary(d(0), info)
             }
             Scale { s: f } => {
-                let (f, fv) = self.arg(f, Rule::Positive, "factor", op)?;
+                let (f, fv) = self.arg(f)?;
                 let mut info = child.expect("one child");
                 // Every coordinate of a corner scales monotonically: the two ends bound it.
                 info.aabb = info.aabb.map(|b| {
@@ -268,7 +266,7 @@ impl<'c> Lowerer<'c> {
                 unary(d(0) * f, info)
             }
             Scale3 { v } => {
-                let (f, fv) = self.arg3(v, Rule::Positive, "factors", op)?;
+                let (f, fv) = self.arg3(v)?;
                 let mut info = child.expect("one child");
                 info.aabb = info.aabb.map(|b| {
                     b.map_corners(|q| q * fv.min)
@@ -326,7 +324,7 @@ impl<'c> Lowerer<'c> {
                 unary(d(0), info)
             }
             Elongate { v } => {
-                let (h, hv) = self.arg3(v, Rule::NonNegative, "extent", op)?;
+                let (h, hv) = self.arg3(v)?;
                 let q = p.abs() - h;
                 let mut info = child.expect("one child");
                 let hv = hv.max;
@@ -345,13 +343,13 @@ impl<'c> Lowerer<'c> {
                 unary(d(0) + q.max_comp().min(0.0), info.settle())
             }
             Round { r } => {
-                let (r, rv) = self.arg(r, Rule::NonNegative, "radius", op)?;
+                let (r, rv) = self.arg(r)?;
                 let mut info = child.expect("one child");
                 info.aabb = info.offset_box(rv.hi);
                 unary(d(0) - r, info)
             }
             Onion { t } => {
-                let (t, tv) = self.arg(t, Rule::Positive, "thickness", op)?;
+                let (t, tv) = self.arg(t)?;
                 let mut info = child.expect("one child");
                 info.aabb = info.offset_box(tv.hi);
                 unary(d(0).abs() - t, info)
@@ -393,8 +391,8 @@ impl<'c> Lowerer<'c> {
                 unary(d(0), info.settle())
             }
             Displace { amp, freq } => {
-                let (a, av) = self.arg(amp, Rule::Any, "amplitude", op)?;
-                let (f, fv) = self.arg(freq, Rule::Any, "frequency", op)?;
+                let (a, av) = self.arg(amp)?;
+                let (f, fv) = self.arg(freq)?;
                 let g = a * (f * p.x()).sin() * (f * p.y()).sin() * (f * p.z()).sin();
                 let mut info = child.expect("one child");
                 let (av, fv) = (magnitude(av), magnitude(fv));
@@ -407,7 +405,7 @@ impl<'c> Lowerer<'c> {
                 unary(d(0) + g, info.settle())
             }
             Color { rgb } => {
-                let (color, cv) = self.arg3(rgb, Rule::NonNegative, "colour", op)?;
+                let (color, cv) = self.arg3(rgb)?;
                 if cv.max.max_element() > 1.0 {
                     let message = if rgb.as_const().is_some() {
                         format!("colour components must be in 0..1, got {}", cv.max)

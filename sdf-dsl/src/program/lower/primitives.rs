@@ -8,9 +8,7 @@ use glam::DVec3;
 use super::super::Id;
 use super::super::analysis::{Aabb, Exactness, ShapeInfo};
 use super::super::expr::E;
-use super::{
-    EMPTY_DISTANCE, LowerError, LowerErrorKind, Lowered, Lowerer, Rule, error, out_of_range,
-};
+use super::{EMPTY_DISTANCE, LowerError, LowerErrorKind, Lowered, Lowerer, error, out_of_range};
 use crate::shape::{Shape, ShapeOp};
 
 impl<'c> Lowerer<'c> {
@@ -20,7 +18,6 @@ impl<'c> Lowerer<'c> {
         let op = s.op();
         let p = self.e(p);
         use Exactness::{Bound, Exact};
-        use Rule::{NonNegative as NonNeg, Positive as Pos};
         use ShapeOp::*;
         const ALL: [bool; 3] = [true; 3];
         const XZ: [bool; 3] = [true, false, true];
@@ -34,7 +31,7 @@ impl<'c> Lowerer<'c> {
                 },
             ),
             Sphere { r } => {
-                let (r, rv) = self.arg(r, Pos, "radius", op)?;
+                let (r, rv) = self.arg(r)?;
                 let rv = rv.hi;
                 (
                     p.length() - r,
@@ -42,15 +39,15 @@ impl<'c> Lowerer<'c> {
                 )
             }
             Box3 { half } => {
-                let (b, bv) = self.arg3(half, NonNeg, "half-extents", op)?;
+                let (b, bv) = self.arg3(half)?;
                 let bv = bv.max;
                 let q = p.abs() - b;
                 let d = q.max(0.0).length() + q.max_comp().min(0.0);
                 (d, ShapeInfo::primitive(Exact, Some(sym(bv)), ALL))
             }
             RoundBox { half, r } => {
-                let (b, bv) = self.arg3(half, NonNeg, "half-extents", op)?;
-                let (r, rv) = self.arg(r, NonNeg, "radius", op)?;
+                let (b, bv) = self.arg3(half)?;
+                let (r, rv) = self.arg(r)?;
                 // Over the parameters' ranges: the largest radius against the smallest extent.
                 let (rv, bv) = (rv.hi, bv);
                 if rv > bv.min.min_element() {
@@ -69,9 +66,9 @@ impl<'c> Lowerer<'c> {
                 (d, ShapeInfo::primitive(Exact, Some(sym(bv)), ALL))
             }
             BoxFrame { half, e } => {
-                let (b, bv) = self.arg3(half, NonNeg, "half-extents", op)?;
+                let (b, bv) = self.arg3(half)?;
                 let bv = bv.max;
-                let (e, _) = self.arg(e, Pos, "edge thickness", op)?;
+                let (e, _) = self.arg(e)?;
                 let p = p.abs() - b;
                 let q = (p + e).abs() - e;
                 let part = |v: E<'c>| v.max(0.0).length() + v.max_comp().min(0.0);
@@ -81,9 +78,9 @@ impl<'c> Lowerer<'c> {
                 (d, ShapeInfo::primitive(Exact, Some(sym(bv)), ALL))
             }
             Torus { major, minor } => {
-                let (ra, rav) = self.arg(major, NonNeg, "major radius", op)?;
+                let (ra, rav) = self.arg(major)?;
                 let rav = rav.hi;
-                let (rb, rbv) = self.arg(minor, Pos, "minor radius", op)?;
+                let (rb, rbv) = self.arg(minor)?;
                 let rbv = rbv.hi;
                 let q = cx.vec2(p.xz().length() - ra, p.y());
                 let b = DVec3::new(rav + rbv, rbv, rav + rbv);
@@ -97,10 +94,10 @@ impl<'c> Lowerer<'c> {
                 major,
                 minor,
             } => {
-                let (a, _) = self.arg(angle, Pos, "angle", op)?;
-                let (ra, rav) = self.arg(major, NonNeg, "major radius", op)?;
+                let (a, _) = self.arg(angle)?;
+                let (ra, rav) = self.arg(major)?;
                 let rav = rav.hi;
-                let (rb, rbv) = self.arg(minor, Pos, "minor radius", op)?;
+                let (rb, rbv) = self.arg(minor)?;
                 let rbv = rbv.hi;
                 let (sx, sy) = (a.sin(), a.cos());
                 let px = p.x().abs();
@@ -125,11 +122,11 @@ impl<'c> Lowerer<'c> {
                 major,
                 minor,
             } => {
-                let (le, lev) = self.arg(half_len, NonNeg, "half-length", op)?;
+                let (le, lev) = self.arg(half_len)?;
                 let lev = lev.hi;
-                let (r1, r1v) = self.arg(major, NonNeg, "major radius", op)?;
+                let (r1, r1v) = self.arg(major)?;
                 let r1v = r1v.hi;
-                let (r2, r2v) = self.arg(minor, Pos, "minor radius", op)?;
+                let (r2, r2v) = self.arg(minor)?;
                 let r2v = r2v.hi;
                 let q = cx.vec3(p.x(), (p.y().abs() - le).max(0.0), p.z());
                 let d = cx.vec2(q.xy().length() - r1, q.z()).length() - r2;
@@ -137,9 +134,9 @@ impl<'c> Lowerer<'c> {
                 (d, ShapeInfo::primitive(Exact, Some(sym(b)), ALL))
             }
             Cylinder { r, half_h } => {
-                let (r, rv) = self.arg(r, Pos, "radius", op)?;
+                let (r, rv) = self.arg(r)?;
                 let rv = rv.hi;
-                let (h, hv) = self.arg(half_h, Pos, "half-height", op)?;
+                let (h, hv) = self.arg(half_h)?;
                 let hv = hv.hi;
                 let d = cx.vec2(p.xz().length(), p.y()).abs() - cx.vec2(r, h);
                 let dist = d.max_comp().min(0.0) + d.max(0.0).length();
@@ -149,17 +146,17 @@ impl<'c> Lowerer<'c> {
                 )
             }
             InfiniteCylinder { r } => {
-                let (r, _) = self.arg(r, Pos, "radius", op)?;
+                let (r, _) = self.arg(r)?;
                 (p.xz().length() - r, ShapeInfo::primitive(Exact, None, ALL))
             }
             Cone { angle, h } => {
-                let (a, av) = self.arg(angle, Pos, "angle", op)?;
+                let (a, av) = self.arg(angle)?;
                 let av = av.hi;
                 if av >= FRAC_PI_2 {
                     let message = "the angle of `cone` must be below pi/2".to_string();
                     return Err(out_of_range(angle, message, av));
                 }
-                let (h, hv) = self.arg(h, Pos, "height", op)?;
+                let (h, hv) = self.arg(h)?;
                 let hv = hv.hi;
                 let q = cx.vec2(h * (a.sin() / a.cos()), -h);
                 let w = cx.vec2(p.xz().length(), p.y());
@@ -180,11 +177,11 @@ impl<'c> Lowerer<'c> {
                 r_bottom,
                 r_top,
             } => {
-                let (h, hv) = self.arg(half_h, Pos, "half-height", op)?;
+                let (h, hv) = self.arg(half_h)?;
                 let hv = hv.hi;
-                let (r1, r1v) = self.arg(r_bottom, NonNeg, "bottom radius", op)?;
+                let (r1, r1v) = self.arg(r_bottom)?;
                 let r1v = r1v.hi;
-                let (r2, r2v) = self.arg(r_top, NonNeg, "top radius", op)?;
+                let (r2, r2v) = self.arg(r_top)?;
                 let r2v = r2v.hi;
                 let q = cx.vec2(p.xz().length(), p.y());
                 let k1 = cx.vec2(r2, h);
@@ -202,9 +199,9 @@ impl<'c> Lowerer<'c> {
                 )
             }
             RoundCone { r_bottom, r_top, h } => {
-                let (r1, r1v) = self.arg(r_bottom, NonNeg, "bottom radius", op)?;
-                let (r2, r2v) = self.arg(r_top, NonNeg, "top radius", op)?;
-                let (h, hv) = self.arg(h, Pos, "height", op)?;
+                let (r1, r1v) = self.arg(r_bottom)?;
+                let (r2, r2v) = self.arg(r_top)?;
+                let (h, hv) = self.arg(h)?;
                 // The widest gap between the radii against the smallest height.
                 let gap = (r1v.hi - r2v.lo).max(r2v.hi - r1v.lo);
                 if gap >= hv.lo {
@@ -235,13 +232,13 @@ impl<'c> Lowerer<'c> {
                 (d, ShapeInfo::primitive(Exact, Some(bx), XZ))
             }
             Plane { normal, offset } => {
-                let n = self.direction(normal, "normal", op)?;
-                let (h, _) = self.arg(offset, Rule::Any, "offset", op)?;
+                let n = self.arg3(normal)?.0;
+                let (h, _) = self.arg(offset)?;
                 let n = n / n.length();
                 (p.dot(n) + h, ShapeInfo::primitive(Exact, None, [false; 3]))
             }
             HexPrism { size } => {
-                let (h, hv) = self.arg2(size, Pos, "size", op)?;
+                let (h, hv) = self.arg2(size)?;
                 let hv = hv.map(|v| v.hi);
                 let (kx, ky, kz) = (-0.866_025_4_f32, 0.5_f32, 0.577_350_27_f32);
                 let p = p.abs();
@@ -256,7 +253,7 @@ impl<'c> Lowerer<'c> {
                 (dist, ShapeInfo::primitive(Exact, Some(sym(b)), ALL))
             }
             TriPrism { size } => {
-                let (h, hv) = self.arg2(size, Pos, "size", op)?;
+                let (h, hv) = self.arg2(size)?;
                 let hv = hv.map(|v| v.hi);
                 let q = p.abs();
                 let d = (q.z() - h.y())
@@ -272,9 +269,9 @@ impl<'c> Lowerer<'c> {
                 (d, info)
             }
             Capsule { a, b, r } => {
-                let (a, av) = self.arg3(a, Rule::Any, "end a", op)?;
-                let (b, bv) = self.arg3(b, Rule::Any, "end b", op)?;
-                let (r, rv) = self.arg(r, Pos, "radius", op)?;
+                let (a, av) = self.arg3(a)?;
+                let (b, bv) = self.arg3(b)?;
+                let (r, rv) = self.arg(r)?;
                 let (pa, ba) = (p - a, b - a);
                 // A zero-length capsule is a sphere: the guard keeps h at 0 there.
                 let h = (pa.dot(ba) / ba.dot2().max(crate::program::TINY)).clamp(0.0, 1.0);
@@ -283,7 +280,7 @@ impl<'c> Lowerer<'c> {
                 (d, ShapeInfo::primitive(Exact, Some(bx), [false; 3]))
             }
             Ellipsoid { radii } => {
-                let (r, rv) = self.arg3(radii, Pos, "radii", op)?;
+                let (r, rv) = self.arg3(radii)?;
                 // (|p / r| - 1) min(r): 1-Lipschitz, hence a bound (see the analysis notes).
                 let d = ((p / r).length() - 1.0) * r.min_comp();
                 let info = ShapeInfo {
@@ -293,7 +290,7 @@ impl<'c> Lowerer<'c> {
                 (d, info)
             }
             Octahedron { s: size } => {
-                let (sz, sv) = self.arg(size, Pos, "size", op)?;
+                let (sz, sv) = self.arg(size)?;
                 let sv = sv.hi;
                 let p = p.abs();
                 let m = p.x() + p.y() + p.z() - sz;
@@ -317,7 +314,7 @@ impl<'c> Lowerer<'c> {
                 )
             }
             Pyramid { h } => {
-                let (h, hv) = self.arg(h, Pos, "height", op)?;
+                let (h, hv) = self.arg(h)?;
                 let hv = hv.hi;
                 let m2 = h * h + 0.25;
                 let (ax, az) = (p.x().abs(), p.z().abs());
