@@ -16,3 +16,13 @@ fn the_macro_works_with_sdf_dsl_alone() {
         .distance(glam::Vec3::new(0.0, 1.0, -2.0));
     assert_eq!(d, interpreted);
 }
+
+#[test]
+fn rust_expressions_give_a_result_with_sdf_dsl_alone() {
+    let r = 0.9f32;
+    let embedded: Result<_, sdf_dsl::ParamError> = sdf_macros::sdf! { sphere({ r }) };
+    let mut embedded = embedded.expect("in range");
+    assert_eq!(embedded.param_values(), vec![0.9]);
+    assert!(embedded.params.set_block_0(1e6).is_err());
+    assert_eq!(embedded.uniform_bytes().len(), 16);
+}

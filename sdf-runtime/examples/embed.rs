@@ -4,8 +4,8 @@
 //! `cargo run --release --example embed` (writes embed.png)
 
 use sdf_runtime::check::cross_check;
-use sdf_runtime::dsl::march::{Picture, View};
-use sdf_runtime::gpu::Gpu;
+use sdf_runtime::dsl::march::Picture;
+use sdf_runtime::prelude::{Gpu, View};
 
 struct Ring {
     radius: f32,
@@ -13,17 +13,18 @@ struct Ring {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let ring = Ring { radius: 0.9 };
-    // Checked while rustc compiles: a typo here is a compile error at the typo.
+    // Checked while rustc compiles: a typo here is a compile error at the typo. The radius is
+    // known only now, and checked now against the range the compiler proved the scene for.
     let mut embedded = sdf_runtime::sdf! {
         let thickness = param(0.2);
         let radius = { ring.radius };
         camera(vec3(0.0, 1.5, -3.5), vec3(0.0, 0.0, 0.0), 1.2);
         torus(radius, thickness).rotate_x(deg(60.0)).color(vec3(0.9, 0.6, 0.2)) | plane(vec3(0.0, 1.0, 0.0), 1.0)
-    };
-    embedded.params.set_thickness(0.25);
+    }?;
+    embedded.params.set_thickness(0.25)?;
 
     // Native evaluation: straight-line code that rustc compiled from the scene's Program.
-    let d = embedded.distance(glam::Vec3::new(0.0, 0.0, -3.0));
+    let d = embedded.distance(sdf_runtime::glam::Vec3::new(0.0, 0.0, -3.0));
     println!("distance from (0, 0, -3): {d:.6}");
 
     // The same scene on the GPU, with the parameters as they are now.

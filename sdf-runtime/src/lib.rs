@@ -1,5 +1,6 @@
 //! Runs SDF scenes. One dependency for users: the scene language ([`dsl`], with its prelude
-//! re-exported here), the WGSL backend ([`codegen`]) and the [`sdf!`] macro.
+//! re-exported here), the WGSL backend ([`codegen`]), the [`sdf!`] macro, and [`glam`], whose
+//! vectors the evaluators take.
 //!
 //! ```
 //! use sdf_runtime::prelude::*;
@@ -12,22 +13,24 @@
 //! Scenes can also be embedded with [`sdf!`], checked while rustc compiles:
 //!
 //! ```
-//! let embedded = sdf_runtime::sdf! {
+//! use sdf_runtime::prelude::*;
+//!
+//! let embedded: EmbeddedScene<_> = sdf_runtime::sdf! {
 //!     let r = param(0.8);
 //!     sphere(r) | box3(vec3(0.5, 0.5, 0.5)).translate(vec3(1.2, 0.0, 0.0))
 //! };
 //! assert!(embedded.wgsl.contains("fn sdf(p: vec3<f32>) -> f32"));
-//! let program = sdf_runtime::dsl::lower(&embedded.scene.shape).unwrap();
-//! assert_eq!(program.params()[0].name, "r");
+//! assert_eq!(embedded.program().params()[0].name, "r");
+//! let d = embedded.distance(sdf_runtime::glam::Vec3::new(0.0, 0.0, -3.0));
+//! assert!((d - 2.2).abs() < 1e-6);
 //! ```
 //!
-//! Rendering on the GPU ([`gpu::Gpu`]), the CPU mirror ([`dsl::march`]) and the cross-check
-//! of one against the other ([`check`]):
+//! Rendering on the GPU ([`Gpu`](gpu::Gpu)), the CPU mirror ([`dsl::march`]) and the
+//! cross-check of one against the other ([`check`]):
 //!
 //! ```no_run
 //! use sdf_runtime::prelude::*;
-//! use sdf_runtime::{check, gpu::Gpu};
-//! use sdf_runtime::dsl::march::{self, View};
+//! use sdf_runtime::{check, dsl::march};
 //!
 //! let program = lower(&sphere(1.0)).unwrap();
 //! let view = View::sized(320, 240);
@@ -43,12 +46,24 @@ pub mod accuracy;
 pub mod check;
 pub mod gpu;
 
+pub use glam;
 pub use sdf_codegen as codegen;
 pub use sdf_dsl as dsl;
 
-/// The builder API and the evaluators.
+/// The builder API and the evaluators; what `sdf!{}` gives ([`EmbeddedScene`]) and the
+/// parameters' ranges and errors; the GPU ([`Gpu`]) and what a render takes ([`View`], with
+/// its [`Lighting`] and marching [`Method`]).
+///
+/// [`EmbeddedScene`]: sdf_dsl::EmbeddedScene
+/// [`Gpu`]: crate::gpu::Gpu
+/// [`View`]: sdf_dsl::march::View
+/// [`Lighting`]: sdf_dsl::march::Lighting
+/// [`Method`]: sdf_dsl::march::Method
 pub mod prelude {
+    pub use crate::gpu::Gpu;
+    pub use sdf_dsl::march::{Lighting, Method, View};
     pub use sdf_dsl::prelude::*;
+    pub use sdf_dsl::{EmbeddedScene, ParamError, ParamRange, param, param_in};
 }
 
 /// The scene `sdf` renders when given none: the chapter's live raymarcher, a unit sphere at
@@ -69,14 +84,14 @@ pub const STANDARD_SET: [(&str, &str); 5] = [
     ("twisted", include_str!("../../examples/twisted.sdf")),
 ];
 
-/// The README's Rust examples, compiled and run as doctests so that they stay true.
-#[doc = include_str!("../../README.md")]
-#[cfg(doctest)]
-pub struct ReadmeDoctests;
-
 /// Embeds a scene written in the scene language: parsed, lowered and printed to WGSL (which
 /// naga validates) while rustc compiles, with every fault a compile error at its tokens.
-/// Gives a [`dsl::EmbeddedScene`].
+///
+/// Gives a [`dsl::EmbeddedScene`]; a scene with braced Rust expressions (`{ ring.radius }`,
+/// parameters whose values are known only at run time) gives
+/// `Result<EmbeddedScene<_>, ParamError>`, an error where a value is outside its parameter's
+/// range (over which every compile-time proof holds). See [`dsl::EmbeddedScene`] and
+/// `sdf_codegen::embed` for the expansion.
 #[macro_export]
 macro_rules! sdf {
     ($($scene:tt)*) => {

@@ -4,7 +4,7 @@
 use glam::{DVec3, Vec3};
 use sdf_runtime::codegen::{WgslOptions, emit_scene};
 use sdf_runtime::dsl::eval::{Bounded, Tape, WgslF32};
-use sdf_runtime::dsl::{EmbeddedScene, ParamValues};
+use sdf_runtime::dsl::{EmbeddedScene, ParamError, ParamValues};
 use sdf_tests::conformance::gpu;
 use sdf_tests::rng::Rng;
 
@@ -77,15 +77,58 @@ fn native_functions_match_the_interpreter_and_the_gpu() {
         "repetition and displacement",
         &sdf_runtime::sdf! { sphere(0.3).repeat(vec3(1.0, 0.0, 1.0)).displace(0.05, 6.0) | hex_prism(vec2(0.4, 0.5)).bend(0.3) },
     );
+    // More terms than the Program's order keeps in its slots: scheduled depth-first.
+    agrees(
+        "a 72-term union",
+        &sdf_runtime::sdf! {
+            sphere(0.2).translate(vec3(-2.4, 0.0, -2.4)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(-1.8, 0.1, -2.4)) |
+            torus(0.2, 0.05).translate(vec3(-1.2, 0.2, -2.4)) | octahedron(0.2).translate(vec3(-0.6, 0.0, -2.4)) |
+            sphere(0.2).translate(vec3(0.0, 0.1, -2.4)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(0.6, 0.2, -2.4)) |
+            torus(0.2, 0.05).translate(vec3(1.2, 0.0, -2.4)) | octahedron(0.2).translate(vec3(1.8, 0.1, -2.4)) |
+            sphere(0.2).translate(vec3(2.4, 0.2, -2.4)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(-2.4, 0.0, -1.8)) |
+            torus(0.2, 0.05).translate(vec3(-1.8, 0.1, -1.8)) | octahedron(0.2).translate(vec3(-1.2, 0.2, -1.8)) |
+            sphere(0.2).translate(vec3(-0.6, 0.0, -1.8)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(0.0, 0.1, -1.8)) |
+            torus(0.2, 0.05).translate(vec3(0.6, 0.2, -1.8)) | octahedron(0.2).translate(vec3(1.2, 0.0, -1.8)) |
+            sphere(0.2).translate(vec3(1.8, 0.1, -1.8)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(2.4, 0.2, -1.8)) |
+            torus(0.2, 0.05).translate(vec3(-2.4, 0.0, -1.2)) | octahedron(0.2).translate(vec3(-1.8, 0.1, -1.2)) |
+            sphere(0.2).translate(vec3(-1.2, 0.2, -1.2)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(-0.6, 0.0, -1.2)) |
+            torus(0.2, 0.05).translate(vec3(0.0, 0.1, -1.2)) | octahedron(0.2).translate(vec3(0.6, 0.2, -1.2)) |
+            sphere(0.2).translate(vec3(1.2, 0.0, -1.2)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(1.8, 0.1, -1.2)) |
+            torus(0.2, 0.05).translate(vec3(2.4, 0.2, -1.2)) | octahedron(0.2).translate(vec3(-2.4, 0.0, -0.6)) |
+            sphere(0.2).translate(vec3(-1.8, 0.1, -0.6)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(-1.2, 0.2, -0.6)) |
+            torus(0.2, 0.05).translate(vec3(-0.6, 0.0, -0.6)) | octahedron(0.2).translate(vec3(0.0, 0.1, -0.6)) |
+            sphere(0.2).translate(vec3(0.6, 0.2, -0.6)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(1.2, 0.0, -0.6)) |
+            torus(0.2, 0.05).translate(vec3(1.8, 0.1, -0.6)) | octahedron(0.2).translate(vec3(2.4, 0.2, -0.6)) |
+            sphere(0.2).translate(vec3(-2.4, 0.0, 0.0)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(-1.8, 0.1, 0.0)) |
+            torus(0.2, 0.05).translate(vec3(-1.2, 0.2, 0.0)) | octahedron(0.2).translate(vec3(-0.6, 0.0, 0.0)) |
+            sphere(0.2).translate(vec3(0.0, 0.1, 0.0)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(0.6, 0.2, 0.0)) |
+            torus(0.2, 0.05).translate(vec3(1.2, 0.0, 0.0)) | octahedron(0.2).translate(vec3(1.8, 0.1, 0.0)) |
+            sphere(0.2).translate(vec3(2.4, 0.2, 0.0)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(-2.4, 0.0, 0.6)) |
+            torus(0.2, 0.05).translate(vec3(-1.8, 0.1, 0.6)) | octahedron(0.2).translate(vec3(-1.2, 0.2, 0.6)) |
+            sphere(0.2).translate(vec3(-0.6, 0.0, 0.6)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(0.0, 0.1, 0.6)) |
+            torus(0.2, 0.05).translate(vec3(0.6, 0.2, 0.6)) | octahedron(0.2).translate(vec3(1.2, 0.0, 0.6)) |
+            sphere(0.2).translate(vec3(1.8, 0.1, 0.6)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(2.4, 0.2, 0.6)) |
+            torus(0.2, 0.05).translate(vec3(-2.4, 0.0, 1.2)) | octahedron(0.2).translate(vec3(-1.8, 0.1, 1.2)) |
+            sphere(0.2).translate(vec3(-1.2, 0.2, 1.2)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(-0.6, 0.0, 1.2)) |
+            torus(0.2, 0.05).translate(vec3(0.0, 0.1, 1.2)) | octahedron(0.2).translate(vec3(0.6, 0.2, 1.2)) |
+            sphere(0.2).translate(vec3(1.2, 0.0, 1.2)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(1.8, 0.1, 1.2)) |
+            torus(0.2, 0.05).translate(vec3(2.4, 0.2, 1.2)) | octahedron(0.2).translate(vec3(-2.4, 0.0, 1.8)) |
+            sphere(0.2).translate(vec3(-1.8, 0.1, 1.8)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(-1.2, 0.2, 1.8)) |
+            torus(0.2, 0.05).translate(vec3(-0.6, 0.0, 1.8)) | octahedron(0.2).translate(vec3(0.0, 0.1, 1.8)) |
+            sphere(0.2).translate(vec3(0.6, 0.2, 1.8)) | box3(vec3(0.1, 0.2, 0.15)).translate(vec3(1.2, 0.0, 1.8)) |
+            torus(0.2, 0.05).translate(vec3(1.8, 0.1, 1.8)) | octahedron(0.2).translate(vec3(2.4, 0.2, 1.8))
+        },
+    );
     let mut with_params = sdf_runtime::sdf! {
         let r = param(0.8);
         let k = param(0.25);
         smooth_union(k, sphere(r), box3(vec3(0.5, 0.5, 0.5)).translate(vec3(1.0, 0.0, 0.0)))
     };
     agrees("parameters at their defaults", &with_params);
-    with_params.params.set_r(1.3).set_k(0.5);
+    with_params.params.set_r(1.3).expect("in range");
+    with_params.params.set_k(0.4).expect("in range");
     agrees("parameters set", &with_params);
-    assert_eq!(with_params.param_values(), vec![1.3, 0.5]);
+    assert_eq!(with_params.param_values(), vec![1.3, 0.4]);
 }
 
 #[test]
@@ -104,19 +147,22 @@ fn the_parameter_struct_is_the_wgsl_uniform() {
         .uniforms
         .expect("a uniform");
     // Four fields need 16 bytes, padded; the parameter no function reads has no field.
-    let bytes = sdf_runtime::dsl::__private::bytemuck::bytes_of(&embedded.params).to_vec();
+    let bytes = embedded.uniform_bytes().to_vec();
     assert_eq!(bytes.len(), layout.size as usize);
     assert!(layout.fields.iter().all(|f| f.param != "unused"));
     for (i, f) in layout.fields.iter().enumerate() {
-        let value = 10.0 + i as f32;
+        // A value within each range (half to twice the default), different for each field.
+        let param = &program.params()[f.index as usize];
+        let value = param.default * (1.1 + 0.1 * i as f32);
         match f.param.as_str() {
             "r" => embedded.params.set_r(value),
             "shift" => embedded.params.set_shift(value),
             "k" => embedded.params.set_k(value),
             "lift" => embedded.params.set_lift(value),
             other => panic!("unexpected field {other}"),
-        };
-        let bytes = sdf_runtime::dsl::__private::bytemuck::bytes_of(&embedded.params);
+        }
+        .expect("in range");
+        let bytes = embedded.uniform_bytes();
         let at = f32::from_le_bytes(bytes[f.offset as usize..][..4].try_into().unwrap());
         assert_eq!(at, value, "{} at offset {}", f.param, f.offset);
     }
@@ -135,7 +181,7 @@ struct Gear {
 }
 
 impl Gear {
-    fn scene(&self) -> EmbeddedScene<impl ParamValues + Copy + use<>> {
+    fn scene(&self) -> Result<EmbeddedScene<impl ParamValues + Copy + use<>>, ParamError> {
         sdf_runtime::sdf! {
             let radius = { self.radius };
             cylinder(radius, { self.depth }).rotate_x(deg(90.0))
@@ -147,19 +193,19 @@ impl Gear {
 fn rust_expressions_become_named_parameters() {
     let gear = Gear {
         radius: 0.7,
-        depth: 0.25,
+        depth: 0.75,
     };
-    let embedded = gear.scene();
+    let embedded = gear.scene().expect("in range");
     let program = embedded.program();
     let names: Vec<&str> = program.params().iter().map(|p| p.name.as_str()).collect();
     // A block without a `let` is named by its position among all blocks.
     assert_eq!(names, ["radius", "block_1"]);
-    assert_eq!(embedded.param_values(), vec![0.7, 0.25]);
+    assert_eq!(embedded.param_values(), vec![0.7, 0.75]);
     // The distance uses the values Rust computed: on the cylinder's side, 0.7 from its axis.
     let d = embedded.distance(Vec3::new(1.0, 0.0, 0.0));
     assert!((d - 0.3).abs() < 1e-6, "{d}");
     let interpreted = Tape::distance(&program)
         .evaluator_with::<f64>(&embedded.param_values())
         .distance(DVec3::new(0.0, 0.0, 1.0));
-    assert!((interpreted - 0.75).abs() < 1e-6, "{interpreted}");
+    assert!((interpreted - 0.25).abs() < 1e-6, "{interpreted}");
 }
