@@ -73,29 +73,6 @@ fn the_embedded_scene_evaluates_like_the_text() {
 }
 
 #[test]
-fn the_macro_wgsl_is_what_sdf_emit_prints_for_the_same_text() {
-    let embedded = sdf_runtime::sdf! {
-        let r = param(0.8);
-        camera(vec3(1.0, 2.0, -4.0), vec3(0.5, 0.0, 0.0), 1.2);
-        smooth_union(0.3, sphere(r), box3(vec3(0.5, 0.5, 0.5)).rotate_y(deg(30.0)).translate(vec3(1.0, 0.0, 0.0)))
-            .color(vec3(0.9, 0.4, 0.2)) | plane(vec3(0.0, 1.0, 0.0), 1.0)
-    };
-    let file = std::env::temp_dir().join(format!("sdf-macro-{}.sdf", std::process::id()));
-    std::fs::write(&file, TEXT).expect("writes");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_sdf"))
-        .args(["emit", "--stage", "sdf"])
-        .arg(&file)
-        .output()
-        .expect("runs");
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    assert_eq!(embedded.wgsl, String::from_utf8(run.stdout).expect("utf-8"));
-}
-
-#[test]
 fn the_scene_is_built_as_the_parser_built_it() {
     // Built by the expansion's generated calls, not parsed at run time: the same Program, to
     // the instruction, as the text gives, with the camera and the light.

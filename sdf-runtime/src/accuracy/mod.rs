@@ -2,7 +2,6 @@
 //! neither the marcher nor the Lipschitz analysis ([`reference`]), on a standard set of
 //! scenes swept over epsilon and step budget ([`sweep`]) and on the hard cases ([`stress`]).
 
-pub mod chart;
 pub mod metrics;
 pub mod reference;
 pub mod stress;

@@ -5,6 +5,7 @@
 //! cause.
 
 mod bench;
+mod chart;
 mod check;
 mod emit;
 mod files;

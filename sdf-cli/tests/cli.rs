@@ -101,7 +101,7 @@ fn emit_prints_validated_wgsl() {
     assert!(run.status.success());
     let wgsl = String::from_utf8(run.stdout).expect("utf-8");
     assert!(wgsl.contains("fn my_sdf(p: vec3<f32>) -> f32"));
-    sdf_codegen::validate_wgsl(&wgsl).expect("valid");
+    sdf_runtime::codegen::validate_wgsl(&wgsl).expect("valid");
     let bad = sdf(&["emit", "--prefix", "__"]);
     assert_eq!(bad.status.code(), Some(2));
 }
@@ -784,4 +784,33 @@ fn gpu_commands_do_not_warn_about_xdg_runtime_dir() {
         assert!(run.status.success(), "{value:?}: {stderr}");
         assert!(!stderr.contains("XDG_RUNTIME_DIR"), "{value:?}: {stderr}");
     }
+}
+
+/// The scene text of the macro below, as a file.
+const MACRO_TEXT: &str = "let r = param(0.8);
+    camera(vec3(1.0, 2.0, -4.0), vec3(0.5, 0.0, 0.0), 1.2);
+    smooth_union(0.3, sphere(r), box3(vec3(0.5, 0.5, 0.5)).rotate_y(deg(30.0)).translate(vec3(1.0, 0.0, 0.0)))
+        .color(vec3(0.9, 0.4, 0.2)) | plane(vec3(0.0, 1.0, 0.0), 1.0)";
+
+#[test]
+fn the_macro_wgsl_is_what_sdf_emit_prints_for_the_same_text() {
+    let embedded = sdf_runtime::sdf! {
+        let r = param(0.8);
+        camera(vec3(1.0, 2.0, -4.0), vec3(0.5, 0.0, 0.0), 1.2);
+        smooth_union(0.3, sphere(r), box3(vec3(0.5, 0.5, 0.5)).rotate_y(deg(30.0)).translate(vec3(1.0, 0.0, 0.0)))
+            .color(vec3(0.9, 0.4, 0.2)) | plane(vec3(0.0, 1.0, 0.0), 1.0)
+    };
+    let file = std::env::temp_dir().join(format!("sdf-macro-{}.sdf", std::process::id()));
+    std::fs::write(&file, MACRO_TEXT).expect("writes");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_sdf"))
+        .args(["emit", "--stage", "sdf"])
+        .arg(&file)
+        .output()
+        .expect("runs");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert_eq!(embedded.wgsl, String::from_utf8(run.stdout).expect("utf-8"));
 }

@@ -2,7 +2,9 @@
 
 use std::path::PathBuf;
 
-use sdf_runtime::accuracy::{self, chart};
+use sdf_runtime::accuracy;
+
+use crate::chart;
 
 use crate::Failure;
 use crate::files::{progress, write_atomically};

@@ -9,10 +9,10 @@ use std::sync::OnceLock;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-use super::{BenchPoint, chart_error};
+use sdf_runtime::accuracy::{BenchPoint, chart_error};
 
 const SIZE: (u32, u32) = (900, 560);
-const FONT: &[u8] = include_bytes!("../../assets/DejaVuSansMono.ttf");
+const FONT: &[u8] = include_bytes!("../assets/DejaVuSansMono.ttf");
 
 fn register_font() -> Result<(), String> {
     static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
