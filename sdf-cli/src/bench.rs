@@ -73,7 +73,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
     }
     let common = crate::options::Common::backend_only(args.backend);
     let gpu = common.gpu()?;
-    let total = (sdf_runtime::dsl::march::Method::ALL.len()
+    let total = (sdf_runtime::march::Method::ALL.len()
         * accuracy::EPSILONS.len()
         * accuracy::BUDGETS.len()) as u64;
     let bar = progress(total, "sweeping");

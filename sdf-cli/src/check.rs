@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use sdf_runtime::check::{Report, cross_check};
-use sdf_runtime::dsl::march;
+use sdf_runtime::march;
 
 use crate::Failure;
 use crate::files::{png, progress, write_atomically};

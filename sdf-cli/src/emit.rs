@@ -124,7 +124,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
             },
         )
         .map_err(codegen_failure)?;
-        let marching = sdf_runtime::dsl::march::Marching::new(&program, &view);
+        let marching = sdf_runtime::march::Marching::new(&program, &view);
         write_atomically(
             page,
             html::page(&name, &fragment, &view, &marching).as_bytes(),

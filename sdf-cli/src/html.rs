@@ -7,7 +7,7 @@
 //! wheel moves it nearer or farther.
 
 use sdf_runtime::codegen::kernel::{Kernel, Tile, frame_bytes};
-use sdf_runtime::dsl::march::{Marching, View};
+use sdf_runtime::march::{Marching, View};
 
 /// The page for `fragment` (the fragment stage of the scene) showing `view`.
 pub fn page(name: &str, fragment: &Kernel, view: &View, marching: &Marching) -> String {

@@ -99,8 +99,8 @@ impl From<sdf_runtime::gpu::GpuError> for Failure {
     }
 }
 
-impl From<sdf_runtime::dsl::march::ViewError> for Failure {
-    fn from(e: sdf_runtime::dsl::march::ViewError) -> Failure {
+impl From<sdf_runtime::march::ViewError> for Failure {
+    fn from(e: sdf_runtime::march::ViewError) -> Failure {
         Failure::bad_input(e)
     }
 }

@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
 use glam::Vec3;
-use sdf_runtime::dsl::march::{self, Lighting, MarchSettings, Method, NormalMethod, Shadows, View};
 use sdf_runtime::dsl::syntax::render_error;
 use sdf_runtime::dsl::{Camera, Program, Scene};
 use sdf_runtime::gpu::{Gpu, GpuError};
+use sdf_runtime::march::{self, Lighting, MarchSettings, Method, NormalMethod, Shadows, View};
 
 use crate::{Failure, exit};
 

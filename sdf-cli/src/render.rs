@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use clap::ValueEnum;
 use sdf_runtime::dsl::Program;
-use sdf_runtime::dsl::march::{self, MAX_SIDE, Picture, Render, Shading, View};
 use sdf_runtime::gpu::Gpu;
+use sdf_runtime::march::{self, MAX_SIDE, Picture, Render, Shading, View};
 
 use crate::Failure;
 use crate::files::{png, progress, write_atomically};

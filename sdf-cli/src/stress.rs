@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use sdf_runtime::accuracy::{self, StressRow};
-use sdf_runtime::dsl::march::Method;
+use sdf_runtime::march::Method;
 
 use crate::Failure;
 use crate::files::{progress, write_atomically};

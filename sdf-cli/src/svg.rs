@@ -6,7 +6,7 @@ use std::fmt::Write;
 use glam::DVec3;
 use sdf_runtime::dsl::Program;
 use sdf_runtime::dsl::eval::Tape;
-use sdf_runtime::dsl::march::{Trace, View};
+use sdf_runtime::march::{Trace, View};
 
 const WIDTH: f64 = 720.0;
 const HEIGHT: f64 = 400.0;

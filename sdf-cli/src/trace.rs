@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use glam::Vec3;
 use sdf_runtime::codegen::kernel::TraceRay;
-use sdf_runtime::dsl::march::{self, Trace};
+use sdf_runtime::march::{self, Trace};
 use serde::Serialize;
 
 use crate::files::write_atomically;

@@ -250,9 +250,9 @@ fn every_emit_stage_validates_and_the_compute_kernel_runs() {
     let source = std::fs::read_to_string(scene).expect("reads");
     let parsed = sdf_runtime::dsl::parse_scene(&source).expect("parses");
     let program = sdf_runtime::dsl::lower(&parsed.shape).expect("lowers");
-    let view = sdf_runtime::dsl::march::View {
+    let view = sdf_runtime::march::View {
         camera: parsed.camera.expect("the example has a camera"),
-        ..sdf_runtime::dsl::march::View::sized(64, 48)
+        ..sdf_runtime::march::View::sized(64, 48)
     };
     let frame = gpu
         .renderer_from_wgsl(&wgsl, None)
@@ -434,7 +434,7 @@ fn bench_and_stress_write_their_tables_and_chart() {
     let numbers: serde_json::Value =
         serde_json::from_slice(&std::fs::read(&json).expect("JSON")).expect("JSON");
     // Every method over four epsilons and three budgets, each with its Pareto mark.
-    let methods = sdf_runtime::dsl::march::Method::ALL.len();
+    let methods = sdf_runtime::march::Method::ALL.len();
     assert_eq!(numbers["points"].as_array().unwrap().len(), methods * 4 * 3);
     assert!(
         numbers["points"]

@@ -15,7 +15,6 @@
 //! `sdf-codegen`) prints.
 
 pub mod eval;
-pub mod march;
 pub mod num;
 pub mod program;
 pub mod scene;

@@ -110,7 +110,7 @@ impl From<Shape> for Scene {
 ///   when the scene is built, at run time: an `sdf!{}` with Rust expressions therefore gives
 ///   `Result<EmbeddedScene<P>, ParamError>`, an error when a value is outside its
 ///   parameter's range (one without them gives `EmbeddedScene<P>`);
-/// - renders, traces and checks validate a [`View`](crate::march::View)'s values against the
+/// - renders, traces and checks validate a `View` (`sdf_march::View`)'s values against the
 ///   Program again.
 ///
 /// The scene is built directly by the expansion (no text is parsed at run time), once per

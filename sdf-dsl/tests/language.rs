@@ -8,7 +8,6 @@
 
 use std::path::{Path, PathBuf};
 
-use sdf_dsl::march::{self, Lighting, Picture, View};
 use sdf_dsl::program::Exactness;
 use sdf_dsl::shape::table::{
     ENTRIES, Entry, Form, Label, PICTURE_SIZE, REFERENCE_BEGIN, REFERENCE_END, find, picture_path,
@@ -16,6 +15,7 @@ use sdf_dsl::shape::table::{
 };
 use sdf_dsl::syntax::{CONSTANTS, MAX_NESTING, builtin_signatures};
 use sdf_dsl::{Camera, Program, lower, parse_scene};
+use sdf_march::{self as march, Lighting, Picture, View};
 
 fn docs() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs")

@@ -10,9 +10,9 @@
 
 use std::time::Instant;
 
-use sdf_runtime::dsl::march::{self, Lighting, Method, View};
 use sdf_runtime::dsl::{Camera, Program};
 use sdf_runtime::gpu::{Gpu, Renderer};
+use sdf_runtime::march::{self, Lighting, Method, View};
 
 #[path = "shared/timing.rs"]
 mod timing;

@@ -4,7 +4,7 @@
 //! `cargo run --release --example embed` (writes embed.png)
 
 use sdf_runtime::check::cross_check;
-use sdf_runtime::dsl::march::Picture;
+use sdf_runtime::march::Picture;
 use sdf_runtime::prelude::{Gpu, View};
 
 struct Ring {

@@ -9,8 +9,8 @@
 //! docs/ACCURACY.md, "On the GPU", for an H100's numbers).
 
 use sdf_runtime::codegen::kernel::{KernelOptions, Stage, emit_kernel};
-use sdf_runtime::dsl::march::{Lighting, Method, View};
 use sdf_runtime::gpu::{Gpu, Renderer};
+use sdf_runtime::march::{Lighting, Method, View};
 
 #[path = "../benches/shared/timing.rs"]
 mod timing;

@@ -25,12 +25,12 @@
 //! assert!((d - 2.2).abs() < 1e-6);
 //! ```
 //!
-//! Rendering on the GPU ([`Gpu`](gpu::Gpu)), the CPU mirror ([`dsl::march`]) and the
+//! Rendering on the GPU ([`Gpu`](gpu::Gpu)), the CPU mirror ([`march`]) and the
 //! cross-check of one against the other ([`check`]):
 //!
 //! ```no_run
 //! use sdf_runtime::prelude::*;
-//! use sdf_runtime::{check, dsl::march};
+//! use sdf_runtime::{check, march};
 //!
 //! let program = lower(&sphere(1.0)).unwrap();
 //! let view = View::sized(320, 240);
@@ -49,6 +49,7 @@ pub mod gpu;
 pub use glam;
 pub use sdf_codegen as codegen;
 pub use sdf_dsl as dsl;
+pub use sdf_march as march;
 
 /// The builder API and the evaluators; what `sdf!{}` gives ([`EmbeddedScene`]) and the
 /// parameters' ranges and errors; the GPU ([`Gpu`]) and what a render takes ([`View`], with
@@ -56,14 +57,14 @@ pub use sdf_dsl as dsl;
 ///
 /// [`EmbeddedScene`]: sdf_dsl::EmbeddedScene
 /// [`Gpu`]: crate::gpu::Gpu
-/// [`View`]: sdf_dsl::march::View
-/// [`Lighting`]: sdf_dsl::march::Lighting
-/// [`Method`]: sdf_dsl::march::Method
+/// [`View`]: sdf_march::View
+/// [`Lighting`]: sdf_march::Lighting
+/// [`Method`]: sdf_march::Method
 pub mod prelude {
     pub use crate::gpu::Gpu;
-    pub use sdf_dsl::march::{Lighting, Method, View};
     pub use sdf_dsl::prelude::*;
     pub use sdf_dsl::{EmbeddedScene, ParamError, ParamRange, param, param_in};
+    pub use sdf_march::{Lighting, Method, View};
 }
 
 /// The scene `sdf` renders when given none: the chapter's live raymarcher, a unit sphere at

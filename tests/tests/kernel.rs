@@ -4,7 +4,7 @@
 //! in the printed kernel shows in review.
 
 use sdf_codegen::kernel::{KernelOptions, Stage, emit_kernel, emit_sampler};
-use sdf_dsl::march::{Lighting, Method, NormalMethod, Shading, Shadows};
+use sdf_march::{Lighting, Method, NormalMethod, Shading, Shadows};
 use sdf_tests::catalogue;
 
 fn all_options() -> Vec<KernelOptions> {

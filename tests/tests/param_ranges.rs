@@ -6,8 +6,8 @@
 
 use glam::Vec3;
 use sdf_dsl::eval::Tape;
-use sdf_dsl::march::{self, Marching, Outcome, View, ViewError};
 use sdf_dsl::prelude::*;
+use sdf_march::{self as march, Marching, Outcome, View, ViewError};
 use sdf_runtime::accuracy::metrics::references;
 
 /// A thin plate twisted around Y at rate `k` (a parameter), seen side on: the twist makes
@@ -88,6 +88,9 @@ fn the_step_scale_holds_over_the_whole_range() {
     // ...and the scale derived over the range does not.
     let proven_holes = holes(&ranged, &view, &proven);
     println!("holes: {overstepped} with the default's step scale, {proven_holes} with the range's");
-    assert!(overstepped > 0, "the default's step scale made no hole: the test shows nothing");
+    assert!(
+        overstepped > 0,
+        "the default's step scale made no hole: the test shows nothing"
+    );
     assert_eq!(proven_holes, 0);
 }

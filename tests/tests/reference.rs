@@ -4,8 +4,8 @@
 //! there is none.
 
 use glam::DVec3;
-use sdf_dsl::march::{self, View};
 use sdf_dsl::prelude::*;
+use sdf_march::{self as march, View};
 use sdf_runtime::accuracy::references;
 use sdf_tests::exact::{Exact, cube, floor, nearest, sphere};
 

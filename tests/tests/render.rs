@@ -4,10 +4,10 @@
 
 use glam::DVec3;
 use sdf_codegen::kernel::{KernelOptions, TraceRay, emit_kernel};
-use sdf_dsl::march::{
-    self, Lighting, Method, NormalMethod, Outcome, Shading, Shadows, View, ViewError,
-};
 use sdf_dsl::prelude::*;
+use sdf_march::{
+    self as march, Lighting, Method, NormalMethod, Outcome, Shading, Shadows, View, ViewError,
+};
 use sdf_runtime::check::cross_check;
 use sdf_runtime::gpu::{AdapterChoice, Gpu, GpuError};
 use sdf_tests::catalogue;

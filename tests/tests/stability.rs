@@ -3,7 +3,7 @@
 //! never times), against references that trust neither the marcher nor the Lipschitz bound.
 
 use sdf_runtime::accuracy::{BenchSet, StressRow, run_stress, stress_goals};
-use sdf_runtime::dsl::march::{MarchSettings, Method};
+use sdf_runtime::march::{MarchSettings, Method};
 
 fn stress() -> &'static [StressRow] {
     static ROWS: std::sync::OnceLock<Vec<StressRow>> = std::sync::OnceLock::new();

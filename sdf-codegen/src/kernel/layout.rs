@@ -10,7 +10,7 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
-use sdf_dsl::march::{self, Marching, Outcome, Ray, Sample, Trace, View};
+use sdf_march::{self as march, Marching, Outcome, Ray, Sample, Trace, View};
 
 /// `size_of::<Frame>()`: 96 bytes.
 pub const FRAME_SIZE: usize = size_of::<Frame>();
@@ -219,7 +219,7 @@ mod tests {
 
     use naga::proc::Layouter;
     use naga::{ArraySize, Module, TypeInner};
-    use sdf_dsl::march::Lighting;
+    use sdf_march::Lighting;
 
     use super::*;
     use crate::kernel::{KernelOptions, Stage, emit_kernel};

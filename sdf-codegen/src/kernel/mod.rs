@@ -1,6 +1,6 @@
 //! The raymarch kernel: a WGSL compute shader into which a scene's functions are spliced.
 //!
-//! It mirrors `sdf_dsl::march` line for line (camera, loop, normals, shading, constants), so
+//! It mirrors `sdf_march` line for line (camera, loop, normals, shading, constants), so
 //! that the CPU can recompute any pixel. Camera, light, resolution, the tile and the marching
 //! settings arrive in the [`Frame`] uniform, never in the scene's code, so changing them
 //! needs no new shader. What the lighting does not ask for (normals for `basic`, shadows,
@@ -11,7 +11,7 @@
 //! the CPU after readback, never tested for in the shader.
 //!
 //! The kernel's static parts are the `.wgsl` files of this module, composed by option in
-//! `template.rs` after a `const` prelude printed from `sdf_dsl::march::constants`; the byte
+//! `template.rs` after a `const` prelude printed from `sdf_march::constants`; the byte
 //! layouts it shares with the host are the `Pod` structs of `layout.rs`. The point sampler
 //! ([`emit_sampler`]) is here too. Every kernel comes with the `naga::Module` that validated
 //! it, which the host hands to wgpu as it is.
@@ -26,7 +26,7 @@ pub use layout::{
 };
 
 use sdf_dsl::Program;
-use sdf_dsl::march::{Lighting, Method};
+use sdf_march::{Lighting, Method};
 
 use crate::wgsl::{SceneWgsl, WgslOptions, emit_scene};
 use crate::{CodegenError, validate_wgsl};
@@ -99,7 +99,7 @@ pub fn emit_kernel(program: &Program, options: &KernelOptions) -> Result<Kernel,
         program,
         &WgslOptions {
             prefix: "scene_".into(),
-            gradient: options.lighting.normals == sdf_dsl::march::NormalMethod::Gradient,
+            gradient: options.lighting.normals == sdf_march::NormalMethod::Gradient,
             ..WgslOptions::default()
         },
     )?;

@@ -1,5 +1,5 @@
 //! The kernel's text: a header, the scene's functions, a `const` prelude printed from
-//! `sdf_dsl::march::constants`, and the static parts, the `.wgsl` files beside this one,
+//! `sdf_march::constants`, and the static parts, the `.wgsl` files beside this one,
 //! chosen by option.
 //!
 //! The files are WGSL with two kinds of notes for this composer: lines starting `//!` are
@@ -13,9 +13,9 @@ use std::fmt::Write;
 use std::mem::{offset_of, size_of};
 
 use rustc_hash::FxHashSet;
-use sdf_dsl::march::constants::*;
-use sdf_dsl::march::{Method, NormalMethod, Outcome, Shading, Shadows};
 use sdf_dsl::program::TINY;
+use sdf_march::constants::*;
+use sdf_march::{Method, NormalMethod, Outcome, Shading, Shadows};
 
 use super::layout::{Frame, PIXEL_SIZE, TraceHeader, TraceRayUniform};
 use super::{KernelOptions, SAMPLE_ROW, SAMPLE_WORKGROUP, Stage, WORKGROUP};
@@ -43,7 +43,7 @@ enum Value {
 }
 
 /// Every constant a kernel file may name, in the prelude's order: the pinned ones of
-/// `sdf_dsl::march::constants`, then `TINY`, the outcome codes and the workgroup sizes.
+/// `sdf_march::constants`, then `TINY`, the outcome codes and the workgroup sizes.
 fn constants() -> Vec<(&'static str, Value)> {
     macro_rules! list {
         ($($kind:ident $name:ident = $value:expr),* $(,)?) => {
@@ -93,7 +93,7 @@ fn prelude(body: &str) -> String {
         })
         .collect();
     let mut out = String::from(
-        "\n// sdf_dsl::march::constants, sdf_dsl::program::TINY, the outcome codes and the workgroup\n\
+        "\n// sdf_march::constants, sdf_dsl::program::TINY, the outcome codes and the workgroup\n\
          // size (those this kernel names).\n",
     );
     for (name, value) in constants() {
@@ -302,7 +302,7 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
     }
     h.push_str(
         "// The static parts of this kernel are sdf-codegen/src/kernel/*.wgsl; it mirrors\n\
-         // sdf_dsl::march line for line.\n//\n",
+         // sdf_march line for line.\n//\n",
     );
     h
 }

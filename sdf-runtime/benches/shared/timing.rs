@@ -2,8 +2,8 @@
 //! drift fall on all alike (shared by `benches/kernel.rs` and `examples/loop_costs.rs`, as a
 //! module of each).
 
-use sdf_runtime::dsl::march::View;
 use sdf_runtime::gpu::{GpuRender, Renderer};
+use sdf_runtime::march::View;
 
 /// Frames rendered before timing starts.
 const WARM_UP: usize = 2;

@@ -4,7 +4,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 use sdf_dsl::Program;
 use sdf_dsl::eval::{Dual, Interval, Tape};
-use sdf_dsl::march::{Outcome, Render, View, ViewError, pixel_uv, ray_dir};
+use sdf_march::{Outcome, Render, View, ViewError, pixel_uv, ray_dir};
 use serde::Serialize;
 
 use super::reference::{Truth, truth};

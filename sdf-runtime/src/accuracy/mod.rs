@@ -6,9 +6,9 @@ pub mod metrics;
 pub mod reference;
 pub mod stress;
 
-use sdf_dsl::march::{self, MarchSettings, Method, Render, View};
 use sdf_dsl::program::Exactness;
 use sdf_dsl::{Program, Scene};
+use sdf_march::{self as march, MarchSettings, Method, Render, View};
 use serde::Serialize;
 
 use crate::gpu::{Gpu, GpuError};

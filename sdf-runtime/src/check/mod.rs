@@ -48,12 +48,12 @@ pub use report::{Category, Fault, Faults, Mismatch, Report};
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use sdf_dsl::eval::{Bounded, Tape, WgslF32};
-use sdf_dsl::march::shade::{self, gradient_estimate};
-use sdf_dsl::march::{
+use sdf_dsl::program::Program;
+use sdf_march::shade::{self, gradient_estimate};
+use sdf_march::{
     Marching, NormalMethod, Outcome, Pixel, Render, Sample, Shading, Shadows, Tapes, View,
     ViewError, constants::NORMAL_STEP, march, pixel_uv, ray_dir,
 };
-use sdf_dsl::program::Program;
 
 const ULP: f64 = 1.0 / 8_388_608.0; // 2^-23, relative
 /// How far the GPU's ray direction may be from the exact one: a few roundings in
@@ -127,7 +127,7 @@ pub fn cross_check(
 }
 
 struct PixelCheck<'a, 't> {
-    field: &'a mut sdf_dsl::march::Field<'t, f64>,
+    field: &'a mut sdf_march::Field<'t, f64>,
     error: &'a mut sdf_dsl::eval::Evaluator<'t, Bounded<WgslF32>>,
     view: &'a View,
     marching: Marching,

@@ -1,7 +1,7 @@
 //! The cross-check's report: counts per category, the first mismatches, a JSON form and a
 //! difference image.
 
-use sdf_dsl::march::{Render, View};
+use sdf_march::{Render, View};
 use serde::Serialize;
 
 /// How one pixel compares with the reference.
@@ -223,8 +223,8 @@ impl Report {
 
 #[cfg(test)]
 mod tests {
-    use sdf_dsl::march::{self, View};
     use sdf_dsl::prelude::*;
+    use sdf_march::{self as march, View};
 
     #[test]
     fn the_summary_counts_pixels_without_naming_the_adapter() {

@@ -28,15 +28,15 @@ pub enum GpuError {
     #[error("the GPU device was lost: {0}")]
     DeviceLost(String),
     #[error("bad input: {0}")]
-    View(#[from] sdf_dsl::march::ViewError),
+    View(#[from] sdf_march::ViewError),
     /// A renderer compiled for one lighting and method was asked for another.
     #[error(
         "this renderer was compiled for {:?} and the {} method, the view asks for {:?} and {}",
         compiled.0, compiled.1.name(), asked.0, asked.1.name()
     )]
     CompiledFor {
-        compiled: (sdf_dsl::march::Lighting, sdf_dsl::march::Method),
-        asked: (sdf_dsl::march::Lighting, sdf_dsl::march::Method),
+        compiled: (sdf_march::Lighting, sdf_march::Method),
+        asked: (sdf_march::Lighting, sdf_march::Method),
     },
     #[error(transparent)]
     Codegen(#[from] sdf_codegen::CodegenError),

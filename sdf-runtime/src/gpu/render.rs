@@ -15,8 +15,8 @@ use sdf_codegen::kernel::{
     TraceSample, WORKGROUP,
 };
 use sdf_dsl::Program;
-use sdf_dsl::march::constants::REFINE_STEPS;
-use sdf_dsl::march::{Lighting, Marching, Method, Pixel, Render, Trace, View};
+use sdf_march::constants::REFINE_STEPS;
+use sdf_march::{Lighting, Marching, Method, Pixel, Render, Trace, View};
 use wgpu::util::DeviceExt;
 
 use super::{Gpu, GpuError};
@@ -333,8 +333,8 @@ impl Renderer<'_> {
         let (w, h) = (view.width, view.height);
         let blank = Pixel {
             color: glam::Vec3::ZERO,
-            ray: sdf_dsl::march::Ray {
-                outcome: sdf_dsl::march::Outcome::Miss,
+            ray: sdf_march::Ray {
+                outcome: sdf_march::Outcome::Miss,
                 t: 0.0,
                 steps: 0,
             },

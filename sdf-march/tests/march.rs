@@ -1,12 +1,12 @@
 //! The CPU raymarcher against analytic ray intersections.
 
 use glam::{DVec3, Vec3};
-use sdf_dsl::march::Float;
-use sdf_dsl::march::{
-    self, Lighting, MarchSettings, Marching, Method, NormalMethod, Outcome, Picture, Shading,
-    Shadows, View, ViewError, pixel_uv, ray_dir,
-};
 use sdf_dsl::prelude::*;
+use sdf_march::Float;
+use sdf_march::{
+    self as march, Lighting, MarchSettings, Marching, Method, NormalMethod, Outcome, Picture,
+    Shading, Shadows, View, ViewError, pixel_uv, ray_dir,
+};
 
 fn view(width: u32, height: u32) -> View {
     View {

@@ -6,9 +6,9 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use glam::{DVec3, Vec3};
 
-use crate::eval::Real;
+use sdf_dsl::eval::Real;
 
-pub use crate::program::TINY;
+pub use sdf_dsl::program::TINY;
 
 /// f32 or f64, with the vector type glam gives it.
 pub trait Float:

@@ -6,8 +6,8 @@ use super::shade::shade;
 use super::{
     Float, Marching, Pixel, Render, Sample, Trace, View, ViewError, march, pixel_uv, ray_dir,
 };
-use crate::eval::{Dual, Evaluator, Tape, Wanted};
-use crate::program::Program;
+use sdf_dsl::eval::{Dual, Evaluator, Tape, Wanted};
+use sdf_dsl::program::Program;
 
 /// The tapes a render evaluates: the distance alone (marching, normals, shadows) and the
 /// distance with the colour (once per hit).

@@ -26,7 +26,7 @@ pub use shade::{Lighting, NormalMethod, Shading, Shadows};
 
 use glam::Vec3;
 
-use crate::scene::Camera;
+use sdf_dsl::scene::Camera;
 
 /// The constants the shading pins; the GPU kernel prints these same values.
 pub mod constants {
@@ -161,14 +161,14 @@ impl Marching {
         }
     }
 
-    pub fn new(program: &crate::Program, view: &View) -> Marching {
+    pub fn new(program: &sdf_dsl::Program, view: &View) -> Marching {
         let s = view.settings;
         if !s.method.refines() {
             return Marching::plain(s);
         }
         let info = program.info();
         let scale = match info.exactness {
-            crate::program::Exactness::NotBound
+            sdf_dsl::program::Exactness::NotBound
                 if info.lipschitz.is_finite() && info.lipschitz > 1.0 =>
             {
                 (1.0 / info.lipschitz) as f32
@@ -303,7 +303,7 @@ pub enum ViewError {
     #[error("the render is {0} x {1}, the view {2} x {3}")]
     RenderSize(u32, u32, u32, u32),
     #[error(transparent)]
-    Param(#[from] crate::num::ParamError),
+    Param(#[from] sdf_dsl::num::ParamError),
 }
 
 /// What to render and how.
@@ -316,7 +316,7 @@ pub struct View {
     pub lighting: Lighting,
     pub width: u32,
     pub height: u32,
-    /// Parameter values in [`Program::params`](crate::Program::params) order; missing ones
+    /// Parameter values in [`Program::params`](sdf_dsl::Program::params) order; missing ones
     /// take their defaults.
     pub params: Vec<f32>,
 }
@@ -346,7 +346,7 @@ impl View {
     }
 
     /// A `width` x `height` view of `scene` from its camera and light (or the defaults).
-    pub fn of_scene(scene: &crate::scene::Scene, width: u32, height: u32) -> View {
+    pub fn of_scene(scene: &sdf_dsl::scene::Scene, width: u32, height: u32) -> View {
         View {
             camera: scene.camera.unwrap_or_default(),
             light: scene.light.unwrap_or_else(default_light),
@@ -382,7 +382,7 @@ impl View {
 
     /// [`View::validate`], and the parameter values against `program`'s ranges (outside
     /// them the step scale and the bounds the marcher relies on are not proven).
-    pub fn validate_for(&self, program: &crate::Program) -> Result<(), ViewError> {
+    pub fn validate_for(&self, program: &sdf_dsl::Program) -> Result<(), ViewError> {
         self.validate()?;
         program.check_param_values(&self.params)?;
         Ok(())
