@@ -1,4 +1,4 @@
-//! The compute stage: one thread per pixel of the tile (`sdf_dsl::march::render`).
+//! The compute stage: one thread per pixel of the tile (`sdf_march::render`).
 @group(0) @binding(1) var<storage, read_write> pixels: array<Pixel>;
 
 @compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y)

@@ -1,5 +1,5 @@
 //! The frame uniform, the evaluation counter, the guarded normalisation and the chapter's
-//! camera: `sdf_dsl::march::{View, Marching, ray_dir, pixel_uv}` and `Float::normalize`.
+//! camera: `sdf_march::{View, Marching, ray_dir, pixel_uv}` and `Float::normalize`.
 //! (Lines starting `//!` are notes for this file; the kernel does not print them.)
 struct Frame {
     camera: vec3<f32>,

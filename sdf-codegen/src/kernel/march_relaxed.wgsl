@@ -1,4 +1,4 @@
-//! The over-relaxed loops, `relaxed` and `adaptive`: `sdf_dsl::march::{adaptive_omega,
+//! The over-relaxed loops, `relaxed` and `adaptive`: `sdf_march::{adaptive_omega,
 //! relaxed, refine}`. Lines and `//#if` ... `//#endif` blocks tagged `relaxed`, `adaptive`
 //! or `trace` are printed only for that method or stage.
 //#if adaptive

@@ -1,4 +1,4 @@
-//! The chapter's loop: `sdf_dsl::march::sphere`. A line ending in `//#if trace` is printed
+//! The chapter's loop: `sdf_march::sphere`. A line ending in `//#if trace` is printed
 //! only in the trace stage (without the tag).
 fn march(ro: vec3<f32>, rd: vec3<f32>) -> Marched {
     var t = 0.0;

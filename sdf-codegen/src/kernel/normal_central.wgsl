@@ -1,4 +1,4 @@
-//! Central differences: `sdf_dsl::march::shade::gradient_estimate`, `NormalMethod::Central`.
+//! Central differences: `sdf_march::shade::gradient_estimate`, `NormalMethod::Central`.
 fn normal(p: vec3<f32>) -> vec3<f32> {
     let h = NORMAL_STEP;
     let g = vec3<f32>(

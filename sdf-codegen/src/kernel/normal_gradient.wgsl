@@ -1,4 +1,4 @@
-//! The forward-mode gradient the scene prints: `sdf_dsl::march::shade::gradient_estimate`,
+//! The forward-mode gradient the scene prints: `sdf_march::shade::gradient_estimate`,
 //! `NormalMethod::Gradient` (one evaluation).
 fn normal(p: vec3<f32>) -> vec3<f32> {
     evaluations += 1u;

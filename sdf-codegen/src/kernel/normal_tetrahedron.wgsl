@@ -1,4 +1,4 @@
-//! Quilez's tetrahedron: `sdf_dsl::march::shade::gradient_estimate`,
+//! Quilez's tetrahedron: `sdf_march::shade::gradient_estimate`,
 //! `NormalMethod::Tetrahedron`.
 fn normal(p: vec3<f32>) -> vec3<f32> {
     let h = NORMAL_STEP;

@@ -1,4 +1,4 @@
-//! `sdf_dsl::march::shade::occlusion`.
+//! `sdf_march::shade::occlusion`.
 // Ambient occlusion: 1 open, 0 enclosed.
 fn occlusion(p: vec3<f32>, n: vec3<f32>) -> f32 {
     var occ = 0.0;

@@ -1,4 +1,4 @@
-//! One pixel: `sdf_dsl::march::pixel` and `sdf_dsl::march::shade::shade`. Tags: `basic` or
+//! One pixel: `sdf_march::pixel` and `sdf_march::shade::shade`. Tags: `basic` or
 //! `shaded` (the shading), `shadows` (hard or soft), `occlusion`; `!` negates, and a line
 //! with several tags needs all of them.
 struct Pixel {

@@ -1,4 +1,4 @@
-//! `sdf_dsl::march::shade::shadow`; the line tagged `soft` only for soft shadows.
+//! `sdf_march::shade::shadow`; the line tagged `soft` only for soft shadows.
 // How much light reaches p: 0 when the shadow ray hits anything.
 fn shadow(p: vec3<f32>, n: vec3<f32>, l: vec3<f32>) -> f32 {
     let origin = p + n * (SHADOW_OFFSET * frame.epsilon);

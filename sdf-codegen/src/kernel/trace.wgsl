@@ -1,4 +1,4 @@
-//! The trace stage: one ray, every sample recorded (`sdf_dsl::march::trace`, `trace_pixel`).
+//! The trace stage: one ray, every sample recorded (`sdf_march::trace`, `trace_pixel`).
 struct TraceRay {
     origin: vec3<f32>,
     from_pixel: u32,
