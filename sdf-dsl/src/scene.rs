@@ -12,25 +12,35 @@ pub struct Camera {
     pub zoom: f32,
 }
 
+/// Why a camera has no defined view.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum CameraError {
+    #[error("the camera must be finite")]
+    NotFinite,
+    #[error("the camera is placed at its look-at point")]
+    AtLookAt,
+    #[error("the camera looks straight up or down (parallel to world up)")]
+    Vertical,
+    #[error("the camera zoom must be positive, got {0}")]
+    Zoom(f32),
+}
+
 impl Camera {
     /// A camera looking straight up or down (parallel to world up), or placed at its look-at
     /// point, has no defined orientation; a zoom must be positive and finite.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), CameraError> {
         let forward = self.look_at - self.position;
         if !forward.is_finite() || !self.zoom.is_finite() {
-            return Err("the camera must be finite".into());
+            return Err(CameraError::NotFinite);
         }
         if forward.length() == 0.0 {
-            return Err("the camera is placed at its look-at point".into());
+            return Err(CameraError::AtLookAt);
         }
         if forward.normalize().cross(Vec3::Y).length() < 1e-6 {
-            return Err("the camera looks straight up or down (parallel to world up)".into());
+            return Err(CameraError::Vertical);
         }
         if self.zoom <= 0.0 {
-            return Err(format!(
-                "the camera zoom must be positive, got {}",
-                self.zoom
-            ));
+            return Err(CameraError::Zoom(self.zoom));
         }
         Ok(())
     }

@@ -2,7 +2,7 @@
 //! validation, and the chapter's camera rays.
 
 use glam::Vec3;
-use sdf_dsl::scene::Camera;
+use sdf_dsl::scene::{Camera, CameraError};
 
 use crate::float::{Float, TINY};
 use crate::settings::{MAX_SIDE, MAX_STEPS, MarchSettings};
@@ -15,8 +15,8 @@ pub enum ViewError {
     Empty(u32, u32),
     #[error("the image size {0} x {1} is too large: at most {MAX_SIDE} on a side")]
     TooLarge(u32, u32),
-    #[error("{0}")]
-    Camera(String),
+    #[error(transparent)]
+    Camera(#[from] CameraError),
     #[error("epsilon must be positive and finite, got {0}")]
     Epsilon(f32),
     #[error("the maximum distance must be positive and finite, got {0}")]
@@ -95,7 +95,7 @@ impl View {
         if w > MAX_SIDE || h > MAX_SIDE {
             return Err(ViewError::TooLarge(w, h));
         }
-        self.camera.validate().map_err(ViewError::Camera)?;
+        self.camera.validate()?;
         let s = &self.settings;
         if !(s.epsilon > 0.0 && s.epsilon.is_finite()) {
             return Err(ViewError::Epsilon(s.epsilon));

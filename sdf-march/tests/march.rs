@@ -2,6 +2,7 @@
 
 use glam::{DVec3, Vec3};
 use sdf_dsl::prelude::*;
+use sdf_dsl::scene::CameraError;
 use sdf_march::Float;
 use sdf_march::{
     self as march, Lighting, MarchSettings, Marching, Method, NormalMethod, Outcome, Picture,
@@ -390,7 +391,7 @@ fn bad_views_are_errors_before_any_work() {
     assert!(matches!(bad(v), ViewError::Epsilon(e) if e.is_nan()));
     let mut v = View::sized(4, 4);
     v.camera.look_at = Vec3::new(0.0, 5.0, -3.0);
-    assert!(matches!(bad(v), ViewError::Camera(_)));
+    assert!(matches!(bad(v), ViewError::Camera(CameraError::Vertical)));
 }
 
 #[test]

@@ -994,7 +994,7 @@ impl State {
                     zoom,
                 };
                 if let Err(why) = camera.validate() {
-                    return self.err(span, why);
+                    return self.err(span, why.to_string());
                 }
                 self.camera = Some(camera);
                 Value::Unit
