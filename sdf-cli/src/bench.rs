@@ -7,7 +7,7 @@ use sdf_runtime::accuracy;
 use crate::chart;
 
 use crate::Failure;
-use crate::files::{progress, write_atomically};
+use crate::files::{progress, write_atomically, write_json};
 use crate::options::{BackendKind, load, scene_name};
 
 #[derive(clap::Args)]
@@ -123,12 +123,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         let json = serde_json::json!({
             "scenes": names, "width": args.width, "height": args.height, "backend": backend, "points": points,
         });
-        write_atomically(
-            path,
-            serde_json::to_string_pretty(&json)
-                .expect("serialises")
-                .as_bytes(),
-        )?;
+        write_json(path, &json)?;
     }
     let title = format!(
         "error against cost: {} scenes, {} x {}, {backend}",

@@ -6,6 +6,12 @@ use std::path::Path;
 use crate::Failure;
 
 /// Writes a file through a temporary file and a rename, so no half-written output remains.
+/// Writes a JSON value to `path`, pretty-printed, atomically.
+pub fn write_json(path: &Path, json: &serde_json::Value) -> Result<(), Failure> {
+    let text = serde_json::to_string_pretty(json).expect("a JSON value serialises");
+    write_atomically(path, text.as_bytes())
+}
+
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     let dir = path
         .parent()

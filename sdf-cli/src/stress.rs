@@ -6,7 +6,7 @@ use sdf_runtime::accuracy::{self, StressRow};
 use sdf_runtime::march::Method;
 
 use crate::Failure;
-use crate::files::{progress, write_atomically};
+use crate::files::{progress, write_json};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -140,12 +140,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 v
             })
             .collect();
-        write_atomically(
-            path,
-            serde_json::to_string_pretty(&json)
-                .expect("serialises")
-                .as_bytes(),
-        )?;
+        write_json(path, &json.into())?;
     }
     verdict
 }
