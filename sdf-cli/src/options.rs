@@ -100,7 +100,7 @@ pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
 }
 
 /// The scene file (or the default scene), parsed and lowered; errors with file, line, column
-/// and a caret.
+/// and a caret, every fault the parser found.
 pub fn load(path: Option<&Path>) -> Result<(String, Scene, Program), Failure> {
     let (name, source) = match path {
         None => (
@@ -113,9 +113,13 @@ pub fn load(path: Option<&Path>) -> Result<(String, Scene, Program), Failure> {
             (p.display().to_string(), source)
         }
     };
-    let scene = sdf_runtime::dsl::parse_scene(&source).map_err(|e| Failure {
+    let scene = sdf_runtime::dsl::syntax::parse_text(&source).map_err(|errors| Failure {
         code: exit::BAD_INPUT,
-        message: render_error(&name, &source, e.span, &e.message),
+        message: errors
+            .iter()
+            .map(|e| render_error(&name, &source, e.span, &e.message))
+            .collect::<Vec<_>>()
+            .join("\n"),
     })?;
     let program = sdf_runtime::dsl::lower(&scene.shape).map_err(|e| Failure {
         code: exit::BAD_INPUT,

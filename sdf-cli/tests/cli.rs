@@ -78,6 +78,27 @@ fn scene_errors_exit_2_with_line_column_and_caret() {
 }
 
 #[test]
+fn every_fault_of_a_scene_is_reported_at_once() {
+    let scene = temp("faults.sdf");
+    std::fs::write(
+        &scene,
+        "let a = sphre(1.0);\nlet b = sphere(-1.0);\na | b\n",
+    )
+    .expect("write");
+    let run = sdf(&["emit", scene.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("faults.sdf:1:9"), "{stderr}");
+    assert!(stderr.contains("faults.sdf:2:16"), "{stderr}");
+    assert!(
+        stderr.contains("radius of `sphere` must be positive, got -1"),
+        "{stderr}"
+    );
+    // The failed `let a` adds nothing where `a` is used.
+    assert_eq!(stderr.matches("error:").count(), 2, "{stderr}");
+}
+
+#[test]
 fn bad_options_exit_2() {
     for args in [
         &["render", "--width", "0"][..],
