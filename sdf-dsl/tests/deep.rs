@@ -92,3 +92,46 @@ fn dropping_an_unlowered_deep_tree() {
         assert_eq!(shared.node_count(), DEPTH + 1);
     });
 }
+
+#[test]
+fn smooth_union_all_is_a_left_fold() {
+    let (a, b, c) = (
+        sphere(0.5),
+        sphere(0.4).translate(vec3(0.6, 0.0, 0.0)),
+        sphere(0.3).translate(vec3(0.0, 0.7, 0.0)),
+    );
+    let folded = lower(&smooth_union_all(0.3, [a.clone(), b.clone(), c.clone()])).expect("lowers");
+    let nested = lower(&smooth_union(
+        0.3,
+        smooth_union(0.3, a.clone(), b.clone()),
+        c.clone(),
+    ))
+    .expect("lowers");
+    let other_order =
+        lower(&smooth_union(0.3, a.clone(), smooth_union(0.3, b, c))).expect("lowers");
+    assert_eq!(folded.to_string(), nested.to_string());
+    assert_ne!(folded.to_string(), other_order.to_string());
+    assert_eq!(
+        lower(&smooth_union_all(0.3, [a.clone()]))
+            .expect("lowers")
+            .to_string(),
+        lower(&a).expect("lowers").to_string()
+    );
+    assert_eq!(
+        smooth_union_all(0.3, std::iter::empty()).op().name(),
+        "empty"
+    );
+    assert_eq!(union_all(std::iter::empty()).op().name(), "empty");
+}
+
+#[test]
+fn big_scenes_from_iterators() {
+    on_small_stack(|| {
+        let spheres = |n: usize| (0..n).map(|i| sphere(0.4).translate(vec3(i as f32, 0.0, 0.0)));
+        let flat = union_all(spheres(DEPTH));
+        assert_eq!(flat.children().len(), DEPTH, "one flat node");
+        check(flat, Vec3::new(7.0, 1.0, 0.0), 0.6);
+        let blended = smooth_union_all(0.2, spheres(10_000));
+        check(blended, Vec3::new(3.0, 1.0, 0.0), 0.6);
+    });
+}

@@ -11,6 +11,7 @@
 use std::ops::{BitAnd, BitOr, Sub};
 use std::sync::Arc;
 
+use crate::num::Num;
 use crate::span::Span;
 
 pub mod table;
@@ -151,6 +152,30 @@ impl Sub for Shape {
     fn sub(self, rhs: Shape) -> Shape {
         subtract(self, rhs)
     }
+}
+
+/// The union of every shape `shapes` yields, as one flat n-ary node (the same as [`union`], by
+/// the name big scenes built from iterators look for); of none, [`empty`].
+#[track_caller]
+pub fn union_all(shapes: impl IntoIterator<Item = Shape>) -> Shape {
+    nary(ShapeOp::Union, shapes)
+}
+
+/// The smooth union of every shape `shapes` yields, as a left fold:
+/// `smooth_union(k, smooth_union(k, a, b), c)` and so on. The smooth minimum is not
+/// associative, so the order is part of the meaning (and nothing may re-associate it). Of one
+/// shape, that shape; of none, [`empty`]. The chain is as deep as it is long; lowering,
+/// printing and dropping it never recurse.
+#[track_caller]
+pub fn smooth_union_all(k: impl Into<Num>, shapes: impl IntoIterator<Item = Shape>) -> Shape {
+    let (k, span) = (k.into(), Span::caller());
+    let mut shapes = shapes.into_iter();
+    let Some(first) = shapes.next() else {
+        return empty();
+    };
+    shapes.fold(first, |acc, s| {
+        Shape::new(ShapeOp::SmoothUnion { k: k.clone() }, vec![acc, s], span)
+    })
 }
 
 /// An n-ary combination of `shapes`; of none, [`empty`].
