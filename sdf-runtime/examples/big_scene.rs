@@ -17,7 +17,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let half = (side - 1) as f32 / 2.0;
     let cell = |i: usize| {
         let (x, z) = ((i % side) as f32 - half, (i / side) as f32 - half);
-        let shape = if i % 2 == 0 {
+        let shape = if i.is_multiple_of(2) {
             sphere(0.35)
         } else {
             box3(vec3(0.3, 0.3, 0.3))
