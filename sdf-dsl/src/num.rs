@@ -87,11 +87,6 @@ impl NumOp {
             crate::eval::Value::Bool(_) => unreachable!("no NumOp is a comparison"),
         }
     }
-
-    /// [`NumOp::apply`] in f32, the arithmetic of the GPU.
-    pub fn fold(&self, args: &[f32]) -> f32 {
-        self.apply(args)
-    }
 }
 
 impl Num {
@@ -102,7 +97,7 @@ impl Num {
             for (v, a) in values.iter_mut().zip(&args) {
                 *v = a.as_const().unwrap_or(0.0);
             }
-            return Num::constant_at(op.fold(&values[..args.len()]), span);
+            return Num::constant_at(op.apply::<f32>(&values[..args.len()]), span);
         }
         Num(Arc::new(NumNode { op, args, span }))
     }
@@ -154,26 +149,15 @@ impl Num {
         self.as_const().is_some()
     }
 
-    /// The value with every parameter at its default, in f32 (as the GPU computes it).
-    pub fn default_value(&self) -> f32 {
-        self.evaluate(|default, _| default)
-    }
-
     /// An interval holding the value for every choice of parameter values in their ranges:
     /// what the analyses of a scene (argument checks, Lipschitz bounds, boxes) reason with.
-    /// A constant's interval is the one point.
+    /// A constant's interval is the one point. Evaluated iteratively (parameter arithmetic
+    /// built in a loop can be deep), each shared subtree once.
     pub fn range(&self) -> Interval {
-        self.evaluate(|_, range| Interval::new(range.min as f64, range.max as f64))
-    }
-
-    /// Evaluates the tree on a lane, each parameter given by `leaf(default, range)`
-    /// (iteratively: parameter arithmetic built in a loop can be deep; shared subtrees are
-    /// evaluated once).
-    fn evaluate<T: Lane>(&self, leaf: impl Fn(f32, ParamRange) -> T) -> T {
         if let Some(c) = self.as_const() {
-            return T::from_f32(c);
+            return Interval::point(c as f64);
         }
-        let mut values: rustc_hash::FxHashMap<usize, T> = Default::default();
+        let mut values: rustc_hash::FxHashMap<usize, Interval> = Default::default();
         let mut stack = vec![(self, false)];
         while let Some((m, ready)) = stack.pop() {
             if values.contains_key(&m.key()) {
@@ -186,9 +170,9 @@ impl Num {
                 continue;
             }
             let value = match &node.op {
-                NumOp::Param { default, range, .. } => leaf(*default, *range),
+                NumOp::Param { range, .. } => Interval::new(range.min as f64, range.max as f64),
                 op => {
-                    let args: Vec<T> = node.args.iter().map(|a| values[&a.key()]).collect();
+                    let args: Vec<Interval> = node.args.iter().map(|a| values[&a.key()]).collect();
                     op.apply(&args)
                 }
             };
@@ -618,7 +602,6 @@ mod tests {
         assert!(v.lo <= 0.5 && v.hi >= 3.5, "{v:?}");
         assert!(v.lo > 0.49 && v.hi < 3.51, "{v:?}");
         assert_eq!(Num::constant(3.0).range(), Interval::point(3.0));
-        assert_eq!((r * 2.0).default_value(), 2.0);
     }
 
     #[test]

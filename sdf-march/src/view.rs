@@ -36,6 +36,8 @@ pub enum ViewError {
     RenderSize(u32, u32, u32, u32),
     #[error(transparent)]
     Param(#[from] sdf_dsl::num::ParamError),
+    #[error("the view gives {given} parameter values, the scene has {declared} parameters")]
+    ParamCount { given: usize, declared: usize },
 }
 
 /// What to render and how.
@@ -116,6 +118,10 @@ impl View {
     /// them the step scale and the bounds the marcher relies on are not proven).
     pub fn validate_for(&self, program: &sdf_dsl::Program) -> Result<(), ViewError> {
         self.validate()?;
+        let (given, declared) = (self.params.len(), program.params().len());
+        if given > declared {
+            return Err(ViewError::ParamCount { given, declared });
+        }
         program.check_param_values(&self.params)?;
         Ok(())
     }

@@ -68,6 +68,15 @@ fn a_value_outside_the_range_is_refused() {
     }
     assert!(march::render::<f32>(&program, &view(f32::NAN)).is_err());
     assert!(program.check_param_values(&[4.0]).is_ok());
+    let mut extra = view(4.0);
+    extra.params.push(1.0);
+    assert_eq!(
+        march::render::<f32>(&program, &extra).map(|_| ()),
+        Err(ViewError::ParamCount {
+            given: 2,
+            declared: 1
+        })
+    );
 }
 
 #[test]

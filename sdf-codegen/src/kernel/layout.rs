@@ -275,24 +275,29 @@ mod tests {
         emit_kernel(&program, &options).expect("emits").module
     }
 
+    /// The Rust layout of `Frame`, member by member, which every stage's `Frame` must match.
+    fn frame_layout() -> (Members, u32) {
+        rust_layout!(Frame {
+            camera,
+            zoom,
+            look_at,
+            epsilon,
+            light,
+            max_dist,
+            resolution,
+            tile_origin,
+            tile_size,
+            max_steps,
+            step_scale,
+            threshold_slope,
+        })
+    }
+
     #[test]
     fn frame_and_pixel_are_laid_out_as_in_the_kernel() {
         for stage in [Stage::Compute, Stage::Fragment] {
             let m = module(stage);
-            let frame = rust_layout!(Frame {
-                camera,
-                zoom,
-                look_at,
-                epsilon,
-                light,
-                max_dist,
-                resolution,
-                tile_origin,
-                tile_size,
-                max_steps,
-                step_scale,
-                threshold_slope,
-            });
+            let frame = frame_layout();
             assert_eq!(frame, wgsl_layout(&m, "Frame"), "{stage:?}");
             assert_eq!(frame.1 as usize, FRAME_SIZE);
             let pixel = rust_layout!(Pixel {
@@ -311,20 +316,7 @@ mod tests {
     #[test]
     fn the_trace_records_are_laid_out_as_in_the_kernel() {
         let m = module(Stage::Trace);
-        let frame = rust_layout!(Frame {
-            camera,
-            zoom,
-            look_at,
-            epsilon,
-            light,
-            max_dist,
-            resolution,
-            tile_origin,
-            tile_size,
-            max_steps,
-            step_scale,
-            threshold_slope,
-        });
+        let frame = frame_layout();
         assert_eq!(frame, wgsl_layout(&m, "Frame"));
         let ray = rust_layout!(TraceRayUniform {
             origin,

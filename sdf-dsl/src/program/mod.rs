@@ -249,16 +249,10 @@ impl Program {
     }
 
     /// Checks parameter values given in [`Program::params`] order (missing ones take their
-    /// defaults): each must lie in its parameter's range, where the analyses hold. There may
-    /// not be more values than parameters.
+    /// defaults): each must lie in its parameter's range, where the analyses hold. Values past
+    /// the last parameter belong to none and are not looked at here (`View::validate_for`
+    /// refuses them).
     pub fn check_param_values(&self, values: &[f32]) -> Result<(), crate::num::ParamError> {
-        if values.len() > self.params.len() {
-            return Err(crate::num::ParamError {
-                name: format!("#{}", self.params.len()),
-                value: values[self.params.len()],
-                range: crate::num::ParamRange::new(f32::NAN, f32::NAN),
-            });
-        }
         self.params
             .iter()
             .zip(values)

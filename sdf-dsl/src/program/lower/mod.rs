@@ -352,31 +352,35 @@ fn is_identifier(name: &str) -> bool {
 /// parameters that make it, a plane's normal can be zero for none of their values.
 fn check_args(op: &ShapeOp) -> Result<(), LowerError> {
     for arg in op.args() {
-        let (rule, message) = (
-            arg.field.rule,
-            arg.field.rule.message(arg.field.what, op.name()),
-        );
-        if rule == ArgRule::NonZero {
-            let ranges: Vec<Interval> = arg.value.components().map(Num::range).collect();
-            let lo: Vec<f64> = ranges.iter().map(|r| r.lo).collect();
-            let hi: Vec<f64> = ranges.iter().map(|r| r.hi).collect();
-            if !rule.admits_vector(&lo, &hi) {
-                let constant = arg.value.components().all(Num::is_const);
-                let message = if constant {
-                    message
-                } else {
-                    format!("{message} for some values of its parameters in their ranges")
-                };
-                let span = arg.value.components().map(Num::span).reduce(Span::join);
-                let span = span.expect("a vector has components");
-                return Err(error(LowerErrorKind::OutOfRange, span, message));
+        let rule = arg.field.rule;
+        let message = || rule.message(arg.field.what, op.name());
+        match rule {
+            ArgRule::Any => {}
+            ArgRule::NonZero => {
+                let ranges: Vec<Interval> = arg.value.components().map(Num::range).collect();
+                let lo: Vec<f64> = ranges.iter().map(|r| r.lo).collect();
+                let hi: Vec<f64> = ranges.iter().map(|r| r.hi).collect();
+                if !rule.admits_vector(&lo, &hi) {
+                    let message = if arg.value.components().all(Num::is_const) {
+                        message()
+                    } else {
+                        format!(
+                            "{} for some values of its parameters in their ranges",
+                            message()
+                        )
+                    };
+                    let span = arg.value.components().map(Num::span).reduce(Span::join);
+                    let span = span.expect("a vector has components");
+                    return Err(error(LowerErrorKind::OutOfRange, span, message));
+                }
             }
-            continue;
-        }
-        for n in arg.value.components() {
-            let v = n.range();
-            if !rule.admits(v.lo, v.hi) {
-                return Err(out_of_range(n, message, v.lo));
+            _ => {
+                for n in arg.value.components() {
+                    let v = n.range();
+                    if !rule.admits(v.lo, v.hi) {
+                        return Err(out_of_range(n, message(), v.lo));
+                    }
+                }
             }
         }
     }
