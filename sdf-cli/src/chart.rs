@@ -1,5 +1,6 @@
 //! The speed-against-accuracy chart: error against cost, one series per method, its Pareto
-//! front drawn as a line; as SVG or PNG.
+//! front drawn as a line; as SVG or PNG. The cost is GPU milliseconds per frame where the
+//! points were timed on a GPU, else evaluations per pixel.
 //!
 //! Text is laid out and drawn with a font the tool carries (DejaVu Sans Mono, its licence in
 //! `assets/`), so that a machine without fonts draws the same chart.
@@ -58,11 +59,9 @@ fn draw<DB: DrawingBackend>(
     title: &str,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
-    let x_max = points
-        .iter()
-        .map(|p| p.evaluations_mean)
-        .fold(1.0, f64::max)
-        * 1.1;
+    let timed = points.iter().all(|p| p.gpu_ms.is_some());
+    let x_max = points.iter().map(BenchPoint::cost).fold(0.0, f64::max) * 1.1;
+    let x_max = if x_max > 0.0 { x_max } else { 1.0 };
     let y_min = points.iter().map(chart_error).fold(1.0, f64::min).max(1e-9) / 2.0;
     let y_max = points.iter().map(chart_error).fold(y_min, f64::max) * 2.0;
     let mut chart = ChartBuilder::on(&root)
@@ -73,10 +72,20 @@ fn draw<DB: DrawingBackend>(
         .build_cartesian_2d(0.0..x_max, (y_min..y_max).log_scale())?;
     chart
         .configure_mesh()
-        .x_desc("SDF evaluations per pixel (mean)")
+        .x_desc(if timed {
+            "GPU ms per frame (the scenes' medians, summed)"
+        } else {
+            "SDF evaluations per pixel (mean)"
+        })
         .y_desc("error: share of pixels misclassified + depth error p95 (relative)")
         .y_label_formatter(&|v| format!("{v:.0e}"))
-        .x_label_formatter(&|v| format!("{v:.0}"))
+        .x_label_formatter(&|v| {
+            if x_max < 10.0 {
+                format!("{v:.2}")
+            } else {
+                format!("{v:.0}")
+            }
+        })
         .draw()?;
     let colors = [
         RGBColor(200, 60, 40),
@@ -91,14 +100,14 @@ fn draw<DB: DrawingBackend>(
         chart
             .draw_series(
                 mine.iter()
-                    .map(|p| Circle::new((p.evaluations_mean, chart_error(p)), 4, color.filled())),
+                    .map(|p| Circle::new((p.cost(), chart_error(p)), 4, color.filled())),
             )?
             .label(*method)
             .legend(move |(x, y)| Circle::new((x + 8, y), 4, color.filled()));
         let mut front: Vec<(f64, f64)> = mine
             .iter()
             .filter(|p| p.pareto)
-            .map(|p| (p.evaluations_mean, chart_error(p)))
+            .map(|p| (p.cost(), chart_error(p)))
             .collect();
         front.sort_by(|a, b| a.0.total_cmp(&b.0));
         chart.draw_series(LineSeries::new(front, color.stroke_width(2)))?;

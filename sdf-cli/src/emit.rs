@@ -13,8 +13,10 @@ use crate::{Failure, html};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum StageKind {
-    /// A complete raymarch compute kernel.
+    /// A complete raymarch compute kernel writing every pixel's full record.
     Compute,
+    /// The same kernel writing the 8-bit RGBA picture (`--view`'s kinds by a uniform).
+    Picture,
     /// A vertex + fragment pair drawing a full-screen triangle.
     Fragment,
     /// Only the scene's functions, to include in one's own shader.
@@ -84,6 +86,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
     };
     let wgsl = match args.stage {
         StageKind::Compute => kernel(Stage::Compute)?,
+        StageKind::Picture => kernel(Stage::Picture)?,
         StageKind::Fragment => kernel(Stage::Fragment)?,
         StageKind::Sdf => {
             let options = WgslOptions {
@@ -104,11 +107,11 @@ pub fn run(args: Args) -> Result<(), Failure> {
         LangKind::Hlsl => Lang::Hlsl,
     };
     let entry = match args.stage {
-        StageKind::Compute => Some(("main", EntryStage::Compute)),
+        StageKind::Compute | StageKind::Picture => Some(("main", EntryStage::Compute)),
         StageKind::Fragment => Some(("fs_main", EntryStage::Fragment)),
         StageKind::Sdf if lang != Lang::Wgsl => {
             return Err(Failure::bad_input(
-                "--lang other than wgsl needs --stage compute or fragment (a module of functions has no entry point to translate)",
+                "--lang other than wgsl needs --stage compute, picture or fragment (a module of functions has no entry point to translate)",
             ));
         }
         StageKind::Sdf => None,

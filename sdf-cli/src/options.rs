@@ -68,6 +68,10 @@ pub struct Common {
     /// steps by the Lipschitz bound where needed, stop at the pixel footprint and refine.
     #[arg(long, default_value = "adaptive")]
     pub method: String,
+    /// Start every ray at the camera, without the cone pre-pass of `adaptive` and `relaxed`
+    /// (one cone per 8 x 8 pixels, marched first; the chapter's loop never has it).
+    #[arg(long)]
+    pub no_prepass: bool,
     /// The step budget of a ray (1 to 1000000).
     #[arg(long, default_value_t = 100, allow_negative_numbers = true,
           value_parser = clap::value_parser!(u32).range(1..=i64::from(march::MAX_STEPS)))]
@@ -168,6 +172,7 @@ impl Common {
                 epsilon: self.eps,
                 max_dist: self.max_dist,
                 method,
+                prepass: !self.no_prepass,
             },
             lighting: Lighting {
                 normals: match self.normals {

@@ -97,18 +97,25 @@ pub fn run(args: Args) -> Result<(), Failure> {
         height: view.height * n,
         ..view.clone()
     };
-    let (render, backend) = render_on(gpu.as_ref(), &program, &sampled)?;
-    let rgb = downsample(
-        &render.rgb8(picture, view.settings.max_steps),
-        render.width,
-        n,
-    );
+    // On the GPU only the 8-bit picture comes back; the records, for the AOVs.
+    let (rgb, backend, records) = match gpu.as_ref() {
+        Some(gpu) => (
+            gpu.picture(&program, &sampled, picture)?.into_rgb8(),
+            gpu.adapter().to_string(),
+            None,
+        ),
+        None => {
+            let (render, backend) = render_on(None, &program, &sampled)?;
+            let rgb = render.rgb8(picture, view.settings.max_steps);
+            (rgb, backend, Some(render))
+        }
+    };
+    let rgb = downsample(rgb, sampled.width, n);
     write_atomically(&args.output, &png(view.width, view.height, rgb)?)?;
     if let Some(path) = &args.aov {
-        let single = if n == 1 {
-            render
-        } else {
-            render_on(gpu.as_ref(), &program, &view)?.0
+        let single = match records {
+            Some(render) if n == 1 => render,
+            _ => render_on(gpu.as_ref(), &program, &view)?.0,
         };
         write_atomically(path, &aov_exr(&single)?)?;
     }
@@ -122,9 +129,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
 }
 
 /// The mean of each n x n block of an RGB image `width` samples wide.
-fn downsample(rgb: &[u8], width: u32, n: u32) -> Vec<u8> {
+fn downsample(rgb: Vec<u8>, width: u32, n: u32) -> Vec<u8> {
     if n == 1 {
-        return rgb.to_vec();
+        return rgb;
     }
     let (w, n) = (width as usize, n as usize);
     let h = rgb.len() / 3 / w;

@@ -61,6 +61,8 @@ struct TraceJson<'a> {
     outcome: &'static str,
     t: f32,
     steps: u32,
+    /// Where the march started: 0, or where the cone pre-pass of the pixel's tile reached.
+    start: f32,
     samples: Vec<SampleJson>,
     origin: [f32; 3],
     dir: [f32; 3],
@@ -117,6 +119,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
             outcome: trace.ray.outcome.name(),
             t: trace.ray.t,
             steps: trace.ray.steps,
+            start: trace.start,
             samples: trace
                 .samples
                 .iter()
@@ -132,6 +135,13 @@ pub fn run(args: Args) -> Result<(), Failure> {
             serde_json::to_string_pretty(&json).expect("serialises")
         );
     } else {
+        if trace.start > 0.0 {
+            println!(
+                "Pre-pass | the cone of the pixel's {tile} x {tile} tile reached t: {:.3}",
+                trace.start,
+                tile = march::constants::PREPASS_TILE
+            );
+        }
         for (i, s) in trace.samples.iter().enumerate() {
             println!(
                 "Step {} of {n} | Distance: {:.3} | t: {:.3}",

@@ -128,7 +128,7 @@ fn every_emitted_stage_compiles_in_tint() {
         "examples/parametric.sdf",
     ] {
         let path = workspace().join(scene);
-        for stage in ["compute", "fragment", "sdf"] {
+        for stage in ["compute", "picture", "fragment", "sdf"] {
             let wgsl =
                 String::from_utf8(sdf(&["emit", path.to_str().unwrap(), "--stage", stage]).stdout)
                     .expect("utf-8");

@@ -215,7 +215,15 @@ fn trace_of_the_central_pixel_hits_at_t_2() {
         assert_eq!(trace["backend"], backend);
     }
     // The chapter's text, as the README quotes it.
-    let run = ok(&["trace", "--pixel", "400,300", "--backend", "cpu"]);
+    let run = ok(&[
+        "trace",
+        "--pixel",
+        "400,300",
+        "--method",
+        "sphere",
+        "--backend",
+        "cpu",
+    ]);
     let text = String::from_utf8(run.stdout).expect("utf-8");
     let first = text.lines().next().expect("a line");
     assert_eq!(first, "Step 1 of 2 | Distance: 2.000 | t: 0.000", "{text}");
@@ -223,9 +231,25 @@ fn trace_of_the_central_pixel_hits_at_t_2() {
         .expect("README.md");
     assert!(
         readme.contains(&format!(
-            "`sdf trace --pixel 400,300` prints the chapter's \"{first}\""
+            "`sdf trace --pixel 400,300 --method sphere` prints the chapter's \"{first}\""
         )),
-        "the README quotes what `sdf trace --pixel 400,300` prints: {first}"
+        "the README quotes what `sdf trace --pixel 400,300 --method sphere` prints: {first}"
+    );
+    // The default method starts where the cone pre-pass reached, and says so first.
+    let run = ok(&["trace", "--pixel", "400,300", "--backend", "cpu"]);
+    let text = String::from_utf8(run.stdout).expect("utf-8");
+    let mut lines = text.lines();
+    let prepass = lines.next().expect("a line");
+    let start: f32 = prepass
+        .strip_prefix("Pre-pass | the cone of the pixel's 8 x 8 tile reached t: ")
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(start > 1.5 && start < 2.0, "{text}");
+    let step = lines.next().expect("a step");
+    assert!(step.starts_with("Step 1 of "), "{text}");
+    assert!(
+        readme.contains(&format!("\"{prepass}\"")),
+        "the README quotes the pre-pass line: {prepass}"
     );
     // The concept figure.
     let svg = temp("ray.svg");
@@ -253,7 +277,7 @@ fn every_emit_stage_validates_and_the_compute_kernel_runs() {
         .into_iter()
         .find(|f| f.ends_with("csg.sdf"))
         .expect("csg.sdf");
-    for stage in ["compute", "fragment", "sdf"] {
+    for stage in ["compute", "picture", "fragment", "sdf"] {
         let wgsl = String::from_utf8(ok(&["emit", scene, "--stage", stage]).stdout).expect("utf-8");
         sdf_runtime::codegen::validate_wgsl(&wgsl).unwrap_or_else(|e| panic!("{stage}: {e}"));
         assert!(

@@ -17,6 +17,7 @@
 mod float;
 mod loops;
 mod picture;
+pub mod prepass;
 mod render;
 mod settings;
 pub mod shade;
@@ -57,7 +58,7 @@ pub mod constants {
     /// A refinement step moves at most this many times the distance read.
     pub const REFINE_REACH: f32 = 32.0;
     /// Refinement stops once the distance read is below this fraction of ε.
-    pub const REFINE_TOLERANCE: f32 = 0.125;
+    pub const REFINE_TOLERANCE: f32 = 0.0625;
     /// The adaptive method's factor: this share of the largest safe one, at most `OMEGA_MAX`.
     pub const ADAPTIVE_SAFETY: f32 = 0.95;
     pub const OMEGA_MAX: f32 = 2.5;
@@ -73,6 +74,16 @@ pub mod constants {
     /// (A whole footprint steps over sub-pixel corners of distorted solids that the
     /// reference sees the ray clip.)
     pub const GRAZE_STEP: f32 = 0.25;
+    /// The cone pre-pass marches one cone per tile of `PREPASS_TILE` x `PREPASS_TILE`
+    /// pixels (the kernel's workgroup).
+    pub const PREPASS_TILE: u32 = 8;
+    /// The cone stops where its width takes more than this share of the distance read on its
+    /// axis: its steps would then be barely longer than the rays' own.
+    pub const PREPASS_STOP: f32 = 0.5;
+    /// The cone's spread is multiplied by this, and `PREPASS_SLACK` added, to cover the
+    /// rounding of the rays' directions (a few ulps each).
+    pub const PREPASS_WIDEN: f32 = 1.001;
+    pub const PREPASS_SLACK: f32 = 1e-6;
 }
 
 /// How a ray ended.
@@ -128,6 +139,8 @@ pub struct Ray<F = f32> {
 pub struct Trace<F: Float = f32> {
     pub origin: F::V3,
     pub dir: F::V3,
+    /// Where the march started: 0, or where the pixel's tile's cone pre-pass reached.
+    pub start: F,
     pub ray: Ray<F>,
     pub samples: Vec<Sample<F>>,
 }
@@ -150,10 +163,19 @@ pub struct Render<F: Float = f32> {
     pub width: u32,
     pub height: u32,
     pub pixels: Vec<Pixel<F>>,
+    /// The evaluations of the cone pre-pass, which the pixels share (not in their own
+    /// counts).
+    pub prepass_evaluations: u64,
 }
 
 impl<F: Float> Render<F> {
     pub fn pixel(&self, x: u32, y: u32) -> &Pixel<F> {
         &self.pixels[(y * self.width + x) as usize]
+    }
+
+    /// Mean evaluations per pixel, the pre-pass's shared out.
+    pub fn evaluations_per_pixel(&self) -> f64 {
+        let own: u64 = self.pixels.iter().map(|p| p.evaluations as u64).sum();
+        (own + self.prepass_evaluations) as f64 / self.pixels.len().max(1) as f64
     }
 }

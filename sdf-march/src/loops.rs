@@ -6,17 +6,19 @@ use crate::float::{Float, TINY};
 use crate::settings::{MarchSettings, Marching, Method};
 use crate::{Outcome, Ray, Sample};
 
-/// Marches one ray, calling `visit` with every sample (refinement steps included).
+/// Marches one ray from `start` (0, or where its tile's cone pre-pass reached; the chapter's
+/// loop always starts at 0), calling `visit` with every sample (refinement steps included).
 pub fn march<F: Float>(
     mut sdf: impl FnMut(F::V3) -> F,
     ro: F::V3,
     rd: F::V3,
     m: &Marching,
+    start: F,
     mut visit: impl FnMut(Sample<F>),
 ) -> Ray<F> {
     match m.settings.method {
         Method::Sphere => sphere(sdf, ro, rd, &m.settings, visit),
-        Method::Relaxed | Method::Adaptive => relaxed(&mut sdf, ro, rd, m, &mut visit),
+        Method::Relaxed | Method::Adaptive => relaxed(&mut sdf, ro, rd, m, start, &mut visit),
     }
 }
 
@@ -78,6 +80,7 @@ fn relaxed<F: Float>(
     ro: F::V3,
     rd: F::V3,
     m: &Marching,
+    start: F,
     visit: &mut impl FnMut(Sample<F>),
 ) -> Ray<F> {
     let s = &m.settings;
@@ -85,7 +88,7 @@ fn relaxed<F: Float>(
     let keinert = s.method == Method::Relaxed;
     // Keinert's factor holds until the first overshoot, the adaptive one is chosen per step.
     let mut omega = F::of(if keinert { constants::OMEGA } else { 1.0 });
-    let mut t = F::ZERO;
+    let mut t = start;
     // Set where a refinement found no surface (the ray passes within a footprint of one
     // without reaching it) and until the field is above the footprint again: meanwhile the
     // threshold is ε, and steps are at least half a pixel, uncertified, so that the ray
@@ -123,30 +126,37 @@ fn relaxed<F: Float>(
             };
         }
         if d < if grazing { epsilon } else { footprint } {
-            // A ray that starts inside a solid hits at t = 0, unrefined, as the chapter's.
-            let Some(a) = accepted else {
-                return Ray {
-                    outcome: Outcome::Hit,
-                    t,
-                    steps,
-                };
-            };
-            let (best, spent) = refine(sdf, ro, rd, m, a, Sample { t, d }, visit);
-            steps += spent;
-            // (A sample inside the solid is a hit too: the field is then not a bound.) One
-            // that the secant found past the maximum distance is a miss.
-            if best.d.abs() < epsilon || d < F::ZERO {
-                return Ray {
-                    outcome: if best.t > max_dist {
-                        Outcome::Miss
-                    } else {
-                        Outcome::Hit
-                    },
-                    t: best.t,
-                    steps,
-                };
+            match accepted {
+                // A ray that starts inside a solid hits at t = 0, unrefined, as the chapter's.
+                None if start <= F::ZERO => {
+                    return Ray {
+                        outcome: Outcome::Hit,
+                        t,
+                        steps,
+                    };
+                }
+                // One that the pre-pass brought this near a surface takes a plain step
+                // first, so that the refinement starts from two samples.
+                None => {}
+                Some(a) => {
+                    let (best, spent) = refine(sdf, ro, rd, m, a, Sample { t, d }, visit);
+                    steps += spent;
+                    // (A sample inside the solid is a hit too: the field is then not a
+                    // bound.) One that the secant found past the maximum distance is a miss.
+                    if best.d.abs() < epsilon || d < F::ZERO {
+                        return Ray {
+                            outcome: if best.t > max_dist {
+                                Outcome::Miss
+                            } else {
+                                Outcome::Hit
+                            },
+                            t: best.t,
+                            steps,
+                        };
+                    }
+                    grazing = true;
+                }
             }
-            grazing = true;
         }
         let b = Sample { t, d };
         if !keinert {

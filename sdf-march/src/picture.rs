@@ -19,6 +19,21 @@ pub enum Picture {
     Outcome,
 }
 
+impl Picture {
+    pub const ALL: [Picture; 5] = [
+        Picture::Color,
+        Picture::Depth,
+        Picture::Normal,
+        Picture::Steps,
+        Picture::Outcome,
+    ];
+
+    /// The code the kernel's picture stage reads.
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+}
+
 impl<F: Float> Render<F> {
     /// The picture as 8-bit RGB, rows from the top. `max_steps` scales the step-count map.
     pub fn rgb8(&self, picture: Picture, max_steps: u32) -> Vec<u8> {

@@ -4,7 +4,8 @@ use rayon::prelude::*;
 
 use super::shade::shade;
 use super::{
-    Float, Marching, Pixel, Render, Sample, Trace, View, ViewError, march, pixel_uv, ray_dir,
+    Float, Marching, Pixel, Render, Sample, Trace, View, ViewError, march, pixel_uv, prepass,
+    ray_dir,
 };
 use sdf_dsl::eval::{Dual, Evaluator, Tape, Wanted};
 use sdf_dsl::program::Program;
@@ -80,12 +81,18 @@ pub fn render_with_progress<F: Float>(
     let tapes = Tapes::new(program);
     let marching = Marching::new(program, view);
     let (w, h) = (view.width, view.height);
+    let starts = tile_starts::<F>(&tapes, view, &marching);
+    let [across, _] = prepass::tiles(w, h);
     let pixels = (0..h)
         .into_par_iter()
         .flat_map_iter(|y| {
             let mut field = tapes.field::<F>(&view.params);
             let row: Vec<_> = (0..w)
-                .map(|x| pixel(&mut field, view, &marching, x, y))
+                .map(|x| {
+                    let [tx, ty] = prepass::tile_of(x, y);
+                    let start = starts.get((ty * across + tx) as usize).map(|s| s.0);
+                    pixel_from(&mut field, view, &marching, x, y, start.unwrap_or(F::ZERO))
+                })
                 .collect();
             row_done();
             row
@@ -95,10 +102,34 @@ pub fn render_with_progress<F: Float>(
         width: w,
         height: h,
         pixels,
+        prepass_evaluations: starts.iter().map(|s| s.1 as u64).sum(),
     })
 }
 
-/// One pixel, as the kernel computes it.
+/// The cone pre-pass: where each tile's rays start and what its cone spent, tiles row by row
+/// (none where `marching` has no pre-pass).
+fn tile_starts<F: Float>(tapes: &Tapes, view: &View, marching: &Marching) -> Vec<(F, u32)> {
+    if !marching.prepass {
+        return Vec::new();
+    }
+    let [across, down] = prepass::tiles(view.width, view.height);
+    let origin = F::from_vec3(view.camera.position);
+    (0..down)
+        .into_par_iter()
+        .flat_map_iter(|ty| {
+            let mut field = tapes.field::<F>(&view.params);
+            (0..across)
+                .map(|tx| {
+                    let (axis, spread) = prepass::cone::<F>(view, [tx, ty]);
+                    prepass::start(|p| field.distance(p), origin, axis, spread, marching)
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// One pixel, as the kernel computes it: its tile's cone first, if `marching` has the
+/// pre-pass (whose evaluations are not in the pixel's count).
 pub fn pixel<F: Float>(
     field: &mut Field<F>,
     view: &View,
@@ -106,10 +137,23 @@ pub fn pixel<F: Float>(
     x: u32,
     y: u32,
 ) -> Pixel<F> {
+    let (start, _) = prepass::pixel_start(|p| field.distance(p), view, marching, x, y);
+    pixel_from(field, view, marching, x, y, start)
+}
+
+/// One pixel whose ray starts at `start`.
+fn pixel_from<F: Float>(
+    field: &mut Field<F>,
+    view: &View,
+    marching: &Marching,
+    x: u32,
+    y: u32,
+    start: F,
+) -> Pixel<F> {
     field.evaluations = 0;
     let ro = F::from_vec3(view.camera.position);
     let rd = ray_dir(pixel_uv::<F>(x, y, view.width, view.height), &view.camera);
-    let ray = march(|p| field.distance(p), ro, rd, marching, |_| {});
+    let ray = march(|p| field.distance(p), ro, rd, marching, start, |_| {});
     let steps = field.evaluations;
     debug_assert_eq!(steps, ray.steps);
     let light = F::from_vec3(view.light_dir());
@@ -132,25 +176,48 @@ pub fn trace_pixel<F: Float>(
     view.validate_for(program)?;
     view.check_pixel(x, y)?;
     let rd = ray_dir(pixel_uv::<F>(x, y, view.width, view.height), &view.camera);
-    Ok(trace(program, F::from_vec3(view.camera.position), rd, view))
+    let origin = F::from_vec3(view.camera.position);
+    let tapes = Tapes::new(program);
+    let marching = Marching::new(program, view);
+    let mut field = tapes.field::<F>(&view.params);
+    let (start, _) = prepass::pixel_start(|p| field.distance(p), view, &marching, x, y);
+    Ok(trace_from(&mut field, origin, rd, &marching, start))
 }
 
 /// The whole march of the ray from `origin` along `dir` (normalised by the caller), with the
-/// settings and parameters of `view`.
+/// settings and parameters of `view`, from t = 0 (a ray of no tile has no pre-pass).
 pub fn trace<F: Float>(program: &Program, origin: F::V3, dir: F::V3, view: &View) -> Trace<F> {
     let tapes = Tapes::new(program);
     let mut field = tapes.field::<F>(&view.params);
+    trace_from(
+        &mut field,
+        origin,
+        dir,
+        &Marching::new(program, view),
+        F::ZERO,
+    )
+}
+
+fn trace_from<F: Float>(
+    field: &mut Field<F>,
+    origin: F::V3,
+    dir: F::V3,
+    marching: &Marching,
+    start: F,
+) -> Trace<F> {
     let mut samples = Vec::new();
     let ray = march(
         |p| field.distance(p),
         origin,
         dir,
-        &Marching::new(program, view),
+        marching,
+        start,
         |s: Sample<F>| samples.push(s),
     );
     Trace {
         origin,
         dir,
+        start,
         ray,
         samples,
     }

@@ -57,6 +57,9 @@ pub struct MarchSettings {
     pub epsilon: f32,
     pub max_dist: f32,
     pub method: Method,
+    /// Whether the over-relaxed methods start every ray where its tile's cone pre-pass
+    /// reached safely ([`crate::cone`]); the chapter's loop never does.
+    pub prepass: bool,
 }
 
 impl Default for MarchSettings {
@@ -66,6 +69,7 @@ impl Default for MarchSettings {
             epsilon: 0.001,
             max_dist: 100.0,
             method: Method::default(),
+            prepass: true,
         }
     }
 }
@@ -81,6 +85,9 @@ pub struct Marching {
     /// The pixel footprint's growth with t (`CONE · θ`), where the over-relaxed methods start
     /// refining; 0 for the chapter's loop.
     pub threshold_slope: f32,
+    /// Whether rays start where their tile's cone reached ([`crate::cone`]): the settings
+    /// ask for it and the method refines.
+    pub prepass: bool,
 }
 
 impl Marching {
@@ -90,6 +97,7 @@ impl Marching {
             settings,
             step_scale: 1.0,
             threshold_slope: 0.0,
+            prepass: false,
         }
     }
 
@@ -113,6 +121,7 @@ impl Marching {
             settings: s,
             step_scale: scale,
             threshold_slope: constants::CONE * theta,
+            prepass: s.prepass,
         }
     }
 

@@ -112,6 +112,7 @@ fn a_ray_starting_inside_a_solid_hits_at_t_0() {
         Vec3::ZERO,
         Vec3::Z,
         &Marching::plain(MarchSettings::default()),
+        0.0,
         |_| {},
     );
     assert_eq!((ray.outcome, ray.t, ray.steps), (Outcome::Hit, 0.0, 1));
@@ -126,6 +127,7 @@ fn the_march_has_three_endings_and_records_its_samples() {
         Vec3::new(0.0, 0.0, -3.0),
         Vec3::Z,
         &Marching::plain(s),
+        0.0,
         |x| samples.push(x),
     );
     assert_eq!(hit.outcome, Outcome::Hit);
@@ -136,6 +138,7 @@ fn the_march_has_three_endings_and_records_its_samples() {
         Vec3::new(0.0, 0.0, -3.0),
         -Vec3::Z,
         &Marching::plain(s),
+        0.0,
         |_| {},
     );
     assert_eq!(miss.outcome, Outcome::Miss);
@@ -145,6 +148,7 @@ fn the_march_has_three_endings_and_records_its_samples() {
         Vec3::new(0.0, 0.0, -1.0),
         Vec3::Z,
         &Marching::plain(s),
+        0.0,
         |_| {},
     );
     assert_eq!(limit.outcome, Outcome::Limit);
@@ -360,7 +364,9 @@ fn a_pixel_can_be_retraced_with_its_whole_history() {
             let trace = march::trace_pixel::<f32>(&program, &v, x, y).expect("traces");
             assert_eq!(trace.ray, r.pixel(x, y).ray);
             assert_eq!(trace.samples.len() as u32, trace.ray.steps);
-            assert_eq!(trace.samples[0].t, 0.0);
+            // It starts where its tile's cone reached, as the render's ray did.
+            assert_eq!(trace.samples[0].t, trace.start);
+            assert_eq!(trace.start == 0.0, !method.refines(), "{}", method.name());
             // In the chapter's loop each step advances by the distance read.
             if method == Method::Sphere {
                 for w in trace.samples.windows(2) {

@@ -5,18 +5,23 @@
 //! loop's critical path (a correct marcher, if a less adaptive one); the others change what
 //! the loop does (they are not correct marchers), so only their cost per evaluation compares.
 //!
-//! `cargo run --release -p sdf-runtime --example loop_costs [SCENE]` (on a real GPU; see
-//! docs/ACCURACY.md, "On the GPU", for an H100's numbers).
+//! Each variant goes through the record path (a kernel from WGSL renders records only),
+//! with the cone pre-pass but for the one named so.
+//!
+//! `cargo run --release -p sdf-runtime --example loop_costs [SCENE [WIDTHxHEIGHT]]` (on a
+//! real GPU; see docs/ACCURACY.md, "On the GPU", for an H100's numbers).
 
 use sdf_runtime::codegen::kernel::{KernelOptions, Stage, emit_kernel};
-use sdf_runtime::gpu::{Gpu, Renderer};
+use sdf_runtime::gpu::{Gpu, Output};
 use sdf_runtime::march::{Lighting, Method, View};
 
 #[path = "../benches/shared/timing.rs"]
 mod timing;
-use timing::interleaved;
+use timing::{Run, interleaved};
 
-const FRAMES: usize = 12;
+/// Rounds of blocks of frames per variant.
+const ROUNDS: usize = 4;
+const BLOCK: usize = 4;
 
 /// `source` with each `(from, to)` replaced, which must be there.
 fn without(source: &str, edits: &[(&str, &str)]) -> String {
@@ -28,8 +33,18 @@ fn without(source: &str, edits: &[(&str, &str)]) -> String {
 
 fn main() {
     let gpu = Gpu::new().expect("a GPU adapter");
-    println!("{}, 1920 x 1080, median of {FRAMES} frames", gpu.adapter());
-    let only = std::env::args().nth(1);
+    let only = std::env::args().nth(1).filter(|s| s != "all");
+    let (w, h) = std::env::args()
+        .nth(2)
+        .and_then(|s| {
+            let (w, h) = s.split_once('x')?;
+            Some((w.parse().ok()?, h.parse().ok()?))
+        })
+        .unwrap_or((1920, 1080));
+    println!(
+        "{}, {w} x {h}, median of {ROUNDS} blocks of {BLOCK} frames",
+        gpu.adapter()
+    );
     let choose_omega = "omega = adaptive_omega(accepted, t_a, d_a, t, d);";
     let omega = (choose_omega, "omega = 1.6;");
     let overlap = ("if accepted && !grazing && omega > 1.0 &&", "if false &&");
@@ -57,6 +72,7 @@ fn main() {
         let variants = [
             ("sphere", emit(Method::Sphere).source, Method::Sphere),
             ("adaptive", a.to_string(), Method::Adaptive),
+            ("adaptive, no pre-pass", a.to_string(), Method::Adaptive),
             ("constant omega", without(a, &[omega]), Method::Adaptive),
             ("no overlap test", without(a, &[overlap]), Method::Adaptive),
             ("no refinement", without(a, &[refine]), Method::Adaptive),
@@ -65,8 +81,8 @@ fn main() {
                 without(
                     a,
                     &[(
-                        "let fall = (d_a - d) * frame.step_scale / max(t - t_a, TINY);\n    let k = min(max(fall, -0.5), 1.0);\n    return min(max(1.9 / (1.0 + k), 1.0), 2.5);",
-                        "let dt = max(t - t_a, TINY);\n    let fall = min(max((d_a - d) * frame.step_scale, -0.5 * dt), dt);\n    return min(max(1.9 * dt / (dt + fall), 1.0), 2.5);",
+                        "let fall = (d_a - d) * frame.step_scale / max(t - t_a, TINY);\n    let k = min(max(fall, -0.5), 1.0);\n    return min(max(2.0 * ADAPTIVE_SAFETY / (1.0 + k), 1.0), OMEGA_MAX);",
+                        "let dt = max(t - t_a, TINY);\n    let fall = min(max((d_a - d) * frame.step_scale, -0.5 * dt), dt);\n    return min(max(2.0 * ADAPTIVE_SAFETY * dt / (dt + fall), 1.0), OMEGA_MAX);",
                     )],
                 ),
                 Method::Adaptive,
@@ -98,24 +114,29 @@ fn main() {
                 Method::Adaptive,
             ),
         ];
-        let runs: Vec<_> = variants
+        let mut runs: Vec<Run> = variants
             .iter()
-            .map(|(_, wgsl, method)| {
+            .map(|(label, wgsl, method)| {
                 let renderer = gpu
                     .renderer_from_wgsl(wgsl, adaptive.scene.uniforms.clone())
                     .expect("compiles")
                     .compiled_for(&program, &lighting, *method);
-                let mut view = View::of_scene(&scene, 1920, 1080);
+                let mut view = View::of_scene(&scene, w, h);
                 view.settings.method = *method;
-                (renderer, view)
+                view.settings.prepass = !label.ends_with("no pre-pass");
+                Run {
+                    renderer,
+                    view,
+                    output: Output::Records,
+                }
             })
             .collect();
-        let runs: Vec<(&Renderer, &View)> = runs.iter().map(|(r, v)| (r, v)).collect();
-        let timed = interleaved(&runs, FRAMES);
+        let timed = interleaved(&mut runs, ROUNDS, BLOCK);
         for (t, (label, _, _)) in timed.iter().zip(&variants) {
-            let (median, evaluations) = (t.median_ms, t.evaluations_per_pixel());
+            let (median, evaluations) = (t.median_ms, t.evaluations_per_pixel);
             println!(
-                "{name:12} {label:19} {median:8.3} ms {evaluations:6.2} evaluations/pixel {:7.4} ms per evaluation/pixel",
+                "{name:12} {label:21} {median:8.3} ms (wall {:8.3}) {evaluations:6.2} evaluations/pixel {:7.4} ms per evaluation/pixel",
+                t.wall_ms,
                 median / evaluations
             );
         }

@@ -40,11 +40,14 @@ fn holes(program: &Program, view: &View, marching: &Marching) -> usize {
             };
             let uv = march::pixel_uv::<f32>(x, y, view.width, view.height);
             let dir = march::ray_dir::<f32>(uv, &view.camera);
+            let (start, _) =
+                march::prepass::pixel_start(|p| field.distance(p), view, marching, x, y);
             let ray = march::march::<f32>(
                 |p| field.distance(p),
                 view.camera.position,
                 dir,
                 marching,
+                start,
                 |_| {},
             );
             let through = ray.outcome != Outcome::Hit || ray.t as f64 > root + 0.01;

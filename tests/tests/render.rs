@@ -142,7 +142,7 @@ fn a_sphere_one_percent_too_large_on_the_gpu_is_caught() {
     let wrong = program("sphere(1.01)");
     let view = View::sized(64, 48);
     let kernel = emit_kernel(&wrong, &KernelOptions::default()).expect("emits");
-    let renderer = gpu
+    let mut renderer = gpu
         .renderer_from_wgsl(&kernel.source, kernel.scene.uniforms)
         .expect("compiles")
         .compiled_for(&wrong, &view.lighting, view.settings.method);
@@ -363,11 +363,13 @@ fn an_overlap_test_decided_by_rounding_is_explained_and_nothing_else_is() {
     // marches of the default method reach an over-relaxed step whose safe spheres miss
     // overlapping by less than 1e-3 of the step, and only one of them steps back. (On the
     // H100 the kernel did what the f32 mirror does, at such a pixel of `shells.sdf` under
-    // the method's earlier constants.)
+    // the method's earlier constants.) The rays start at the camera, as they did when this
+    // was measured: the cone pre-pass moves their samples.
     let source = include_str!("../../examples/parametric.sdf");
     let scene = sdf_dsl::parse_scene(source).expect("parses");
     let p = sdf_dsl::lower(&scene.shape).expect("lowers");
-    let view = View::of_scene(&scene, 800, 600);
+    let mut view = View::of_scene(&scene, 800, 600);
+    view.settings.prepass = false;
     let cpu = march::render::<f32>(&p, &view).expect("renders");
     let report = cross_check(&p, &view, &cpu, "cpu f32").expect("checks");
     assert!(report.passed(), "{}", report.summary());

@@ -2,7 +2,7 @@
 //! as regressions in deterministic quantities (evaluation counts and pixel classifications,
 //! never times), against references that trust neither the marcher nor the Lipschitz bound.
 
-use sdf_runtime::accuracy::{BenchSet, StressRow, run_stress, stress_goals};
+use sdf_runtime::accuracy::{BenchSet, StressRow, run_stress, stress, stress_goals};
 use sdf_runtime::march::{MarchSettings, Method};
 
 fn stress() -> &'static [StressRow] {
@@ -46,57 +46,126 @@ fn the_chapter_loop_fails_where_the_suite_says_it_does() {
         let rebased = row("offset 10^6, rebased", method);
         assert_eq!(rebased.accuracy.false_hits, 0, "{}", rebased.method);
     }
-    // Inside a solid: every ray hits at t = 0 after one evaluation, as the chapter's loop gives.
+    // Inside a solid: every ray hits at t = 0 after one evaluation, as the chapter's loop
+    // gives; each tile's cone of the pre-pass stops after one too.
+    let per_tile = |case: &str, method: Method, cone: f64| {
+        let c = stress::cases()
+            .into_iter()
+            .find(|c| c.name == case)
+            .expect("a case");
+        let (w, h) = c.size;
+        let tiles = (w.div_ceil(8) * h.div_ceil(8)) as f64;
+        if method.refines() {
+            cone * tiles / (w * h) as f64
+        } else {
+            0.0
+        }
+    };
     for method in Method::ALL {
         let r = row("inside a solid", method);
         assert_eq!(r.accuracy.depth_error.max, 0.0, "{}", r.method);
         assert_eq!(
-            r.accuracy.evaluations.max, 8.0,
-            "{}: one step, six for the normal, one for the colour",
+            r.accuracy.evaluations.max,
+            8.0 + per_tile("inside a solid", method, 1.0),
+            "{}: one step, six for the normal, one for the colour, and a share of the cones",
             r.method
         );
     }
-    // empty(): two evaluations a ray (t = 0, then t past the maximum distance).
+    // empty(): two evaluations a ray (t = 0, then t past the maximum distance); with the
+    // pre-pass, the cones take those two, and each ray one, past the maximum distance.
     for method in Method::ALL {
-        assert_eq!(row("empty", method).accuracy.evaluations.max, 2.0);
+        let own = if method.refines() { 1.0 } else { 2.0 };
+        assert_eq!(
+            row("empty", method).accuracy.evaluations.max,
+            own + per_tile("empty", method, 2.0),
+            "{}",
+            method.name()
+        );
     }
 }
 
-#[test]
-fn on_the_standard_set_the_default_method_needs_30_percent_fewer_evaluations_at_better_accuracy() {
-    let scenes: Vec<_> = sdf_runtime::STANDARD_SET
-        .iter()
-        .map(|(name, source)| {
-            let scene = sdf_runtime::dsl::parse_scene(source).expect("parses");
-            let program = sdf_runtime::dsl::lower(&scene.shape).expect("lowers");
-            (name.to_string(), scene, program)
+/// The image size of the standard-set goals: 96 x 72 here, any other as `SDF_GOAL_SIZE=WxH`
+/// (480 x 360 for the figures of docs/ACCURACY.md).
+fn goal_size() -> (u32, u32) {
+    std::env::var("SDF_GOAL_SIZE")
+        .ok()
+        .and_then(|s| {
+            let (w, h) = s.split_once('x')?;
+            Some((w.parse().ok()?, h.parse().ok()?))
         })
-        .collect();
-    let set = BenchSet::new(&scenes, (96, 72)).expect("references");
-    let measure = |method| {
-        let settings = MarchSettings {
-            method,
-            ..MarchSettings::default()
+        .unwrap_or((96, 72))
+}
+
+#[test]
+fn on_every_standard_scene_the_default_method_needs_half_the_evaluations_at_better_accuracy() {
+    let size = goal_size();
+    let mut faults = Vec::new();
+    for (name, source) in sdf_runtime::STANDARD_SET {
+        let scene = sdf_runtime::dsl::parse_scene(source).expect("parses");
+        let program = sdf_runtime::dsl::lower(&scene.shape).expect("lowers");
+        let set = BenchSet::new(&[(name.to_string(), scene, program)], size).expect("references");
+        let measure = |method, prepass| {
+            let settings = MarchSettings {
+                method,
+                prepass,
+                ..MarchSettings::default()
+            };
+            set.measure(settings, None).expect("renders")
         };
-        set.measure(settings, None).expect("renders")
-    };
-    let (chapter, default) = (measure(Method::Sphere), measure(Method::default()));
-    // Measured at the chapter's settings (ε = 0.001, 100 steps): 19.76 evaluations a pixel
-    // against 31.12 (36.5% fewer), worst-scene depth error p95 7.9e-5 against 1.5e-3, no
-    // false hits for either, no false misses against 1,412.
-    let (cost, ratio) = (
-        default.evaluations_mean,
-        default.evaluations_mean / chapter.evaluations_mean,
-    );
-    assert!(
-        ratio <= 0.70,
-        "{cost} evaluations a pixel, {ratio} of the chapter's loop"
-    );
-    assert!(
-        default.depth_error_p95 <= chapter.depth_error_p95,
-        "{default:?}"
-    );
-    assert!(default.false_hits <= chapter.false_hits, "{default:?}");
-    assert!(default.false_misses <= chapter.false_misses, "{default:?}");
-    assert_eq!(default.non_finite + chapter.non_finite, 0);
+        let chapter = measure(Method::Sphere, false);
+        let without = measure(Method::default(), false);
+        let default = measure(Method::default(), true);
+        eprintln!(
+            "{name} at {size:?}: evaluations {:.2} / {:.2} / {:.2}, depth p95 {:.2e} / {:.2e} / {:.2e}, false hits {} / {} / {}, false misses {} / {} / {} (chapter / no pre-pass / default)",
+            chapter.evaluations_mean,
+            without.evaluations_mean,
+            default.evaluations_mean,
+            chapter.depth_error_p95,
+            without.depth_error_p95,
+            default.depth_error_p95,
+            chapter.false_hits,
+            without.false_hits,
+            default.false_hits,
+            chapter.false_misses,
+            without.false_misses,
+            default.false_misses,
+        );
+        let ratio = default.evaluations_mean / chapter.evaluations_mean;
+        // The goal is half at 480 x 360. At 96 x 72 a tile spans a ninth of the image's
+        // height, the cones stop early, and the default spends 47 to 59% of the chapter's.
+        let goal = if size.1 >= 360 { 0.5 } else { 0.6 };
+        let mut fault = |holds: bool, what: String| {
+            if !holds {
+                faults.push(format!("{name}: {what}"));
+            }
+        };
+        fault(
+            ratio <= goal,
+            format!("{ratio:.3} of the chapter's evaluations"),
+        );
+        // The pre-pass costs no accuracy to speak of: the depth error p95 is within 5% of the
+        // same loop's without it (docs/ACCURACY.md compares both with the earlier default).
+        let (mine, theirs) = (default.depth_error_p95, without.depth_error_p95);
+        fault(
+            mine <= theirs * 1.05 + 1e-9,
+            format!("depth error p95 {mine:.3e}, without the pre-pass {theirs:.3e}"),
+        );
+        fault(
+            mine <= chapter.depth_error_p95,
+            format!("depth error p95 {mine:.3e} over the chapter's"),
+        );
+        fault(
+            default.false_hits == 0,
+            format!("{} false hits", default.false_hits),
+        );
+        fault(
+            default.false_misses <= chapter.false_misses,
+            format!("{} false misses", default.false_misses),
+        );
+        fault(
+            default.non_finite == 0,
+            format!("{} non-finite", default.non_finite),
+        );
+    }
+    assert!(faults.is_empty(), "{faults:#?}");
 }

@@ -17,6 +17,12 @@ struct Frame {
     // The pixel footprint, where the over-relaxed methods start refining:
     // max(epsilon, min(threshold_slope * t, CONE_CAP epsilon)); 0 for the chapter's loop.
     threshold_slope: f32,
+    // Which picture the picture stage writes (PICTURE_*).
+    picture: u32,
+    // 1 where rays start where their tile's cone pre-pass reached, else 0.
+    prepass: u32,
+    // What this dispatch of the compute stages does (PASS_*).
+    pass_kind: u32,
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;

@@ -16,6 +16,8 @@ use sdf_march::{self as march, Marching, Outcome, Ray, Sample, Trace, View};
 pub const FRAME_SIZE: usize = size_of::<Frame>();
 /// `size_of::<Pixel>()`: 48 bytes.
 pub const PIXEL_SIZE: usize = size_of::<Pixel>();
+/// `size_of::<TileStart>()`: 8 bytes.
+pub const TILE_START_SIZE: usize = size_of::<TileStart>();
 /// `size_of::<TraceHeader>()`: where the trace record's samples start (48 bytes).
 pub const TRACE_HEADER_SIZE: usize = size_of::<TraceHeader>();
 
@@ -39,7 +41,12 @@ pub struct Frame {
     pub step_scale: f32,
     /// [`Marching::threshold_slope`].
     pub threshold_slope: f32,
-    _pad: [u32; 3],
+    /// [`sdf_march::Picture::code`] of the picture stage's output.
+    pub picture: u32,
+    /// 1 where rays start where their tile's cone reached ([`Marching::prepass`]).
+    pub prepass: u32,
+    /// [`Pass`](super::Pass) of this dispatch.
+    pub pass_kind: u32,
 }
 
 impl Frame {
@@ -59,7 +66,9 @@ impl Frame {
             max_steps: s.max_steps,
             step_scale: marching.step_scale,
             threshold_slope: marching.threshold_slope,
-            _pad: [0; 3],
+            picture: 0,
+            prepass: marching.prepass as u32,
+            pass_kind: 0,
         }
     }
 }
@@ -96,6 +105,15 @@ impl Pixel {
     }
 }
 
+/// WGSL `struct TileStart`: where the rays of one tile start, from the cone pre-pass, and
+/// the evaluations its cone spent.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TileStart {
+    pub t: f32,
+    pub evaluations: u32,
+}
+
 /// WGSL `struct TraceOut` before its `samples` array: how the traced ray ended, and the ray.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -104,7 +122,8 @@ pub struct TraceHeader {
     pub outcome: u32,
     pub steps: u32,
     pub t: f32,
-    _pad0: u32,
+    /// Where the march started (the cone pre-pass's reach, or 0).
+    pub start: f32,
     pub origin: [f32; 3],
     _pad1: u32,
     pub dir: [f32; 3],
@@ -208,6 +227,7 @@ pub fn decode_trace(bytes: &[u8]) -> Result<Trace<f32>, BadOutcome> {
     Ok(Trace {
         origin: Vec3::from_array(header.origin),
         dir: Vec3::from_array(header.dir),
+        start: header.start,
         ray,
         samples,
     })
@@ -290,12 +310,15 @@ mod tests {
             max_steps,
             step_scale,
             threshold_slope,
+            picture,
+            prepass,
+            pass_kind,
         })
     }
 
     #[test]
     fn frame_and_pixel_are_laid_out_as_in_the_kernel() {
-        for stage in [Stage::Compute, Stage::Fragment] {
+        for stage in [Stage::Compute, Stage::Picture, Stage::Fragment] {
             let m = module(stage);
             let frame = frame_layout();
             assert_eq!(frame, wgsl_layout(&m, "Frame"), "{stage:?}");
@@ -310,6 +333,8 @@ mod tests {
             });
             assert_eq!(pixel, wgsl_layout(&m, "Pixel"), "{stage:?}");
             assert_eq!(pixel.1 as usize, PIXEL_SIZE);
+            let start = rust_layout!(TileStart { t, evaluations });
+            assert_eq!(start, wgsl_layout(&m, "TileStart"), "{stage:?}");
         }
     }
 
@@ -332,6 +357,7 @@ mod tests {
             outcome,
             steps,
             t,
+            start,
             origin,
             dir
         });

@@ -20,11 +20,11 @@ fn adaptive_omega(accepted: bool, t_a: f32, d_a: f32, t: f32, d: f32) -> f32 {
 // Hit below the pixel footprint max(epsilon, min(threshold_slope t, CONE_CAP epsilon)),
 // confirmed by a refinement that reaches |d| < epsilon. Where it does not (a graze), the
 // threshold is epsilon and steps are at least half a pixel until the field is above the
-// footprint again.
-fn march(ro: vec3<f32>, rd: vec3<f32>) -> Marched {
+// footprint again. The march starts at `start`: 0, or where the pixel's tile's cone reached.
+fn march(ro: vec3<f32>, rd: vec3<f32>, start: f32) -> Marched {
     var omega = OMEGA; //#if relaxed
     var omega = 1.0; //#if adaptive
-    var t = 0.0;
+    var t = start;
     var grazing = false;
     // The last sample the loop went on from (not one it stepped back from).
     var accepted = false;
@@ -50,16 +50,21 @@ fn march(ro: vec3<f32>, rd: vec3<f32>) -> Marched {
             return Marched(t, MISS, steps);
         }
         if d < select(footprint, frame.epsilon, grazing) {
-            // A ray that starts inside a solid hits at t = 0, unrefined.
             if !accepted {
-                return Marched(t, HIT, steps);
+                // A ray that starts inside a solid hits at t = 0, unrefined; one that the
+                // pre-pass brought this near a surface takes a plain step first, so that the
+                // refinement starts from two samples.
+                if start <= 0.0 {
+                    return Marched(t, HIT, steps);
+                }
+            } else {
+                let best = refine(ro, rd, t_a, d_a, t, d, steps);
+                steps += best.spent;
+                if abs(best.d) < frame.epsilon || d < 0.0 {
+                    return Marched(best.t, select(HIT, MISS, best.t > frame.max_dist), steps);
+                }
+                grazing = true;
             }
-            let best = refine(ro, rd, t_a, d_a, t, d, steps);
-            steps += best.spent;
-            if abs(best.d) < frame.epsilon || d < 0.0 {
-                return Marched(best.t, select(HIT, MISS, best.t > frame.max_dist), steps);
-            }
-            grazing = true;
         }
         omega = adaptive_omega(accepted, t_a, d_a, t, d); //#if adaptive
         accepted = true;

@@ -20,9 +20,9 @@ mod layout;
 mod template;
 
 pub use layout::{
-    BadOutcome, FRAME_SIZE, Frame, PIXEL_SIZE, Pixel, TRACE_HEADER_SIZE, Tile, TraceHeader,
-    TraceRay, TraceRayUniform, TraceSample, decode_pixels, decode_trace, frame_bytes,
-    trace_ray_bytes,
+    BadOutcome, FRAME_SIZE, Frame, PIXEL_SIZE, Pixel, TILE_START_SIZE, TRACE_HEADER_SIZE, Tile,
+    TileStart, TraceHeader, TraceRay, TraceRayUniform, TraceSample, decode_pixels, decode_trace,
+    frame_bytes, trace_ray_bytes,
 };
 
 use sdf_dsl::Program;
@@ -44,14 +44,28 @@ pub const SAMPLE_ROW: u32 = 1024;
 /// Which shader to print around the scene.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Stage {
-    /// A compute kernel rendering a tile of pixels into `Pixel` records.
+    /// A compute kernel rendering a band of pixels into full `Pixel` records.
     #[default]
     Compute,
+    /// The same kernel writing the 8-bit picture of each pixel instead (`sdf_march::Picture`).
+    Picture,
     /// The trace variant: one ray, every sample recorded.
     Trace,
     /// A vertex and fragment pair drawing a full-screen triangle: the shaded colour of each
     /// fragment, for any WebGPU or wgpu render pass.
     Fragment,
+}
+
+/// What one dispatch of the compute and picture stages does (`frame.pass`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u32)]
+pub enum Pass {
+    /// Every pixel of the band.
+    Pixels = 0,
+    /// The cone pre-pass: one thread per tile of the image.
+    Prepass = 1,
+    /// The depth picture's second pass: depths to greys.
+    Depth = 2,
 }
 
 /// Which kernel to print.
@@ -109,7 +123,7 @@ pub fn emit_kernel(program: &Program, options: &KernelOptions) -> Result<Kernel,
         source,
         entry: match options.stage {
             Stage::Fragment => "vs_main",
-            Stage::Compute | Stage::Trace => "main",
+            Stage::Compute | Stage::Picture | Stage::Trace => "main",
         },
         scene,
         module,

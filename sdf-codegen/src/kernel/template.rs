@@ -5,8 +5,9 @@
 //! The files are WGSL with two kinds of notes for this composer: lines starting `//!` are
 //! about the file and are not printed; a line ending in `//#if tags`, or the lines between
 //! `//#if tags` and `//#endif`, are printed only where every tag holds (`!tag`: where it does
-//! not). The tags are the stage (`compute`, `trace`, `fragment`), the method (`sphere`,
-//! `relaxed`, `adaptive`), the shading (`basic`, `shaded`), `shadows` (hard or soft), `soft`
+//! not). The tags are the stage (`compute`, `picture`, `trace`, `fragment`; `batch` for the
+//! first two, which dispatch over a whole image), the method (`sphere`, `relaxed`,
+//! `adaptive`; `refines` for the last two, which have the cone pre-pass), the shading (`basic`, `shaded`), `shadows` (hard or soft), `soft`
 //! and `occlusion`. The prelude declares only the constants the composed kernel names.
 
 use std::fmt::Write;
@@ -15,10 +16,10 @@ use std::mem::{offset_of, size_of};
 use rustc_hash::FxHashSet;
 use sdf_dsl::program::TINY;
 use sdf_march::constants::*;
-use sdf_march::{Method, NormalMethod, Outcome, Shading, Shadows};
+use sdf_march::{Method, NormalMethod, Outcome, Picture, Shading, Shadows};
 
 use super::layout::{Frame, PIXEL_SIZE, TraceHeader, TraceRayUniform};
-use super::{KernelOptions, SAMPLE_ROW, SAMPLE_WORKGROUP, Stage, WORKGROUP};
+use super::{KernelOptions, Pass, SAMPLE_ROW, SAMPLE_WORKGROUP, Stage, WORKGROUP};
 use crate::wgsl::{SceneWgsl, literal};
 
 const FRAME: &str = include_str!("frame.wgsl");
@@ -30,7 +31,9 @@ const NORMAL_GRADIENT: &str = include_str!("normal_gradient.wgsl");
 const SHADOW: &str = include_str!("shadow.wgsl");
 const OCCLUSION: &str = include_str!("occlusion.wgsl");
 const PIXEL: &str = include_str!("pixel.wgsl");
+const PREPASS: &str = include_str!("prepass.wgsl");
 const COMPUTE: &str = include_str!("compute.wgsl");
+const PICTURE: &str = include_str!("picture.wgsl");
 const FRAGMENT: &str = include_str!("fragment.wgsl");
 const TRACE: &str = include_str!("trace.wgsl");
 const SAMPLER: &str = include_str!("sampler.wgsl");
@@ -72,10 +75,20 @@ fn constants() -> Vec<(&'static str, Value)> {
         F32 CONE = CONE,
         F32 CONE_CAP = CONE_CAP,
         F32 GRAZE_STEP = GRAZE_STEP,
+        U32 PREPASS_TILE = PREPASS_TILE,
+        F32 PREPASS_STOP = PREPASS_STOP,
+        F32 PREPASS_WIDEN = PREPASS_WIDEN,
+        F32 PREPASS_SLACK = PREPASS_SLACK,
         F32 TINY = TINY,
         U32 HIT = Outcome::Hit.code(),
         U32 MISS = Outcome::Miss.code(),
         U32 LIMIT = Outcome::Limit.code(),
+        U32 PICTURE_DEPTH = Picture::Depth.code(),
+        U32 PICTURE_NORMAL = Picture::Normal.code(),
+        U32 PICTURE_STEPS = Picture::Steps.code(),
+        U32 PICTURE_OUTCOME = Picture::Outcome.code(),
+        U32 PASS_PREPASS = Pass::Prepass as u32,
+        U32 PASS_DEPTH = Pass::Depth as u32,
         U32 WORKGROUP_X = WORKGROUP[0],
         U32 WORKGROUP_Y = WORKGROUP[1],
         U32 SAMPLE_WORKGROUP = SAMPLE_WORKGROUP,
@@ -120,9 +133,12 @@ impl Tags<'_> {
         } = self.0;
         match tag {
             "compute" => *stage == Stage::Compute,
+            "picture" => *stage == Stage::Picture,
             "trace" => *stage == Stage::Trace,
             "fragment" => *stage == Stage::Fragment,
+            "batch" => matches!(stage, Stage::Compute | Stage::Picture),
             "sphere" => *method == Method::Sphere,
+            "refines" => method.refines(),
             "relaxed" => *method == Method::Relaxed,
             "adaptive" => *method == Method::Adaptive,
             "basic" => lighting.shading == Shading::Basic,
@@ -191,6 +207,9 @@ pub(super) fn kernel(scene: &SceneWgsl, options: &KernelOptions) -> String {
         Method::Sphere => MARCH_SPHERE,
         Method::Relaxed | Method::Adaptive => MARCH_RELAXED,
     });
+    if options.method.refines() {
+        files.push(PREPASS);
+    }
     if lighting.shading == Shading::Shaded {
         files.push(match lighting.normals {
             NormalMethod::Central => NORMAL_CENTRAL,
@@ -209,6 +228,7 @@ pub(super) fn kernel(scene: &SceneWgsl, options: &KernelOptions) -> String {
     }
     match options.stage {
         Stage::Compute => files.extend([PIXEL, COMPUTE]),
+        Stage::Picture => files.extend([PIXEL, PICTURE]),
         Stage::Fragment => files.extend([PIXEL, FRAGMENT]),
         Stage::Trace => files.push(TRACE),
     }
@@ -246,7 +266,9 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
          //   offset {}: light: vec3<f32> (unit)  offset {}: max_dist: f32\n\
          //   offset {}: resolution: vec2<u32>    offset {}: tile_origin: vec2<u32>\n\
          //   offset {}: tile_size: vec2<u32>     offset {}: max_steps: u32\n\
-         //   offset {}: step_scale: f32          offset {}: threshold_slope: f32 ({} bytes)\n",
+         //   offset {}: step_scale: f32          offset {}: threshold_slope: f32\n\
+         //   offset {}: picture: u32             offset {}: prepass: u32\n\
+         //   offset {}: pass_kind: u32 ({} bytes)\n",
         offset_of!(Frame, camera),
         offset_of!(Frame, zoom),
         offset_of!(Frame, look_at),
@@ -259,6 +281,9 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
         offset_of!(Frame, max_steps),
         offset_of!(Frame, step_scale),
         offset_of!(Frame, threshold_slope),
+        offset_of!(Frame, picture),
+        offset_of!(Frame, prepass),
+        offset_of!(Frame, pass_kind),
         size_of::<Frame>(),
     );
     match options.stage {
@@ -284,13 +309,41 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
         Stage::Compute => write!(
             h,
             "// @group(0) @binding(1) var<storage, read_write> pixels: array<Pixel>, one per pixel of\n\
-             //   the tile, row by row ({PIXEL_SIZE} bytes each): color vec3<f32>, t f32, normal vec3<f32>,\n\
+             //   the band (tile_origin, tile_size: the image, or rows of it), row by row ({PIXEL_SIZE} bytes each): color vec3<f32>, t f32, normal vec3<f32>,\n\
              //   outcome u32 (0 hit, 1 miss, 2 limit), steps u32 (marching), evaluations u32 (all)\n\
              // Dispatch: ceil(tile_size / ({}, {})) workgroups.\n",
             WORKGROUP[0], WORKGROUP[1]
         ),
+        Stage::Picture => write!(
+            h,
+            "// @group(0) @binding(1) var<storage, read_write> picture: array<u32>, one per pixel of\n\
+             //   the image, row by row: RGBA8 packed with red in the low byte (frame.picture: {} colour,\n\
+             //   {} depth, {} normal, {} steps, {} outcome); @binding(3) depth_range: two atomic<u32>,\n\
+             //   set to 0xffffffff and 0 before a depth picture, whose second pass (pass {}) maps depths\n\
+             //   to greys. Dispatch: ceil(tile_size / ({}, {})) workgroups.\n",
+            Picture::Color.code(),
+            Picture::Depth.code(),
+            Picture::Normal.code(),
+            Picture::Steps.code(),
+            Picture::Outcome.code(),
+            Pass::Depth as u32,
+            WORKGROUP[0], WORKGROUP[1]
+        ),
     }
     .expect("writing to a String");
+    if options.method.refines() && matches!(options.stage, Stage::Compute | Stage::Picture) {
+        write!(
+            h,
+            "// @group(0) @binding(2) var<storage, read_write> starts: array<TileStart>: where the rays\n\
+             //   of each {PREPASS_TILE} x {PREPASS_TILE} tile start (t f32, evaluations u32), tiles row by row; first\n\
+             //   dispatch pass {} (the cone pre-pass) over ceil(tiles / ({}, {})) workgroups, then pass {}.\n",
+            Pass::Prepass as u32,
+            WORKGROUP[0],
+            WORKGROUP[1],
+            Pass::Pixels as u32,
+        )
+        .expect("writing to a String");
+    }
     match &scene.uniforms {
         Some(u) => writeln!(
             h,

@@ -9,6 +9,7 @@ struct TraceOut {
     outcome: u32,
     steps: u32,
     t: f32,
+    start: f32,
     origin: vec3<f32>,
     dir: vec3<f32>,
     samples: array<vec2<f32>>,
@@ -21,13 +22,17 @@ struct TraceOut {
 fn main() {
     var ro = ray.origin;
     var rd = ray.dir;
+    var start = 0.0;
     if ray.from_pixel == 1u {
         ro = frame.camera;
         rd = pixel_ray(frame.tile_origin);
+        start = ray_start(frame.tile_origin); //#if refines
     }
     traced.origin = ro;
     traced.dir = rd;
-    let m = march(ro, rd);
+    traced.start = start;
+    let m = march(ro, rd); //#if sphere
+    let m = march(ro, rd, start); //#if refines
     traced.outcome = m.outcome;
     traced.steps = m.steps;
     traced.t = m.t;

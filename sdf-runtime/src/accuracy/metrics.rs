@@ -72,7 +72,8 @@ pub struct Accuracy {
     pub non_finite: u64,
     /// The share of rays that ran out of steps.
     pub limit_rate: f64,
-    /// SDF evaluations per pixel: marching, refinement, normals, colour, shadows, occlusion.
+    /// SDF evaluations per pixel: marching, refinement, normals, colour, shadows, occlusion,
+    /// and a share of the cone pre-pass's.
     pub evaluations: Spread,
     /// Rays the reference could not settle within its budget (left out of the counts).
     pub unresolved: u64,
@@ -103,8 +104,10 @@ pub fn accuracy(
     let (mut depth, mut normal, mut cost) = (Vec::new(), Vec::new(), Vec::new());
     a.depth_errors = vec![f64::NAN; render.pixels.len()];
     let mut limits = 0;
+    // The cone pre-pass's evaluations, shared out over the pixels they serve.
+    let share = render.prepass_evaluations as f64 / render.pixels.len().max(1) as f64;
     for (i, (px, truth)) in render.pixels.iter().zip(truths).enumerate() {
-        cost.push(px.evaluations as f64);
+        cost.push(px.evaluations as f64 + share);
         if !(px.ray.t.is_finite() && px.color.is_finite() && px.normal.is_finite()) {
             a.non_finite += 1;
             continue;

@@ -8,10 +8,10 @@ pub mod stress;
 
 use sdf_dsl::program::Exactness;
 use sdf_dsl::{Program, Scene};
-use sdf_march::{self as march, MarchSettings, Method, Render, View};
+use sdf_march::{self as march, MarchSettings, Method, Picture, Render, View};
 use serde::Serialize;
 
-use crate::gpu::{Gpu, GpuError};
+use crate::gpu::{Gpu, GpuError, Output};
 pub use metrics::{Accuracy, Spread, accuracy, references};
 
 /// One stress case run with one method.
@@ -146,6 +146,9 @@ pub fn common_depth_p95(a: &Accuracy, b: &Accuracy) -> (f64, f64) {
     )
 }
 
+/// Frames a GPU point is timed over, per scene (after as many to warm up).
+const TIMED_FRAMES: usize = 9;
+
 /// The epsilons and step budgets the bench sweeps.
 pub const EPSILONS: [f32; 4] = [0.01, 0.003, 0.001, 0.0003];
 pub const BUDGETS: [u32; 3] = [50, 100, 200];
@@ -165,10 +168,18 @@ pub struct BenchPoint {
     pub false_hits: u64,
     pub false_misses: u64,
     pub non_finite: u64,
-    /// GPU milliseconds per frame, summed over the scenes (timestamps or wall clock).
+    /// GPU milliseconds per frame of the picture, summed over the scenes: each scene's median
+    /// over a block of frames drawn back to back (timestamps, or the wall clock).
     pub gpu_ms: Option<f64>,
     /// Whether no other point of the same method is at least as good in both cost and error.
     pub pareto: bool,
+}
+
+impl BenchPoint {
+    /// What the point costs: GPU ms where it was timed on a GPU, else evaluations per pixel.
+    pub fn cost(&self) -> f64 {
+        self.gpu_ms.unwrap_or(self.evaluations_mean)
+    }
 }
 
 /// Scenes to measure, each with its name (for errors), its view (camera and light from the
@@ -208,13 +219,17 @@ impl BenchSet {
             };
             let render: Render = match gpu {
                 Some(gpu) => {
-                    let frame = gpu
-                        .render(program, &view)
-                        .map_err(|e: GpuError| format!("{name}: {e}"))?;
+                    let fault = |e: GpuError| format!("{name}: {e}");
+                    let mut renderer = gpu
+                        .renderer(program, &view.lighting, settings.method)
+                        .map_err(fault)?;
+                    let times = renderer
+                        .time(&view, Output::Picture(Picture::Color), TIMED_FRAMES)
+                        .map_err(fault)?;
                     if let Some(ms) = gpu_ms.as_mut() {
-                        *ms += frame.timing.ms;
+                        *ms += times.median_ms();
                     }
-                    frame.render
+                    renderer.render(&view).map_err(fault)?.render
                 }
                 None => march::render::<f32>(program, &view).map_err(|e| format!("{name}: {e}"))?,
             };
@@ -280,12 +295,12 @@ pub fn chart_error(p: &BenchPoint) -> f64 {
 fn mark_pareto(points: &mut [BenchPoint]) {
     let snapshot = points.to_vec();
     for p in points.iter_mut() {
-        let (cost, err) = (p.evaluations_mean, chart_error(p));
+        let (cost, err) = (p.cost(), chart_error(p));
         p.pareto = !snapshot.iter().any(|q| {
             q.method == p.method
-                && q.evaluations_mean <= cost
+                && q.cost() <= cost
                 && chart_error(q) <= err
-                && (q.evaluations_mean < cost || chart_error(q) < err)
+                && (q.cost() < cost || chart_error(q) < err)
         });
     }
 }

@@ -52,7 +52,7 @@ use sdf_dsl::program::Program;
 use sdf_march::shade::{self, gradient_estimate};
 use sdf_march::{
     Marching, NormalMethod, Outcome, Pixel, Render, Sample, Shading, Shadows, Tapes, View,
-    ViewError, constants::NORMAL_STEP, march, pixel_uv, ray_dir,
+    ViewError, constants::NORMAL_STEP, march, pixel_uv, prepass, ray_dir,
 };
 
 const ULP: f64 = 1.0 / 8_388_608.0; // 2^-23, relative
@@ -161,7 +161,7 @@ impl PixelCheck<'_, '_> {
         }
         let ro = view.camera.position.as_dvec3();
         let rd = ray_dir(pixel_uv::<f64>(x, y, view.width, view.height), &view.camera);
-        let reference = self.reference(ro, rd);
+        let reference = self.reference(x, y, ro, rd);
         let grazing = GRAZE_BAND.contains(&reference.clearance);
         let budget = reference.steps + 2 >= s.max_steps;
         let explained = if grazing {
@@ -238,9 +238,11 @@ impl PixelCheck<'_, '_> {
         (Category::Agree, None, depth_err)
     }
 
-    fn reference(&mut self, ro: DVec3, rd: DVec3) -> Reference {
+    fn reference(&mut self, x: u32, y: u32, ro: DVec3, rd: DVec3) -> Reference {
         let view = self.view;
         let marching = self.marching;
+        let field = &mut *self.field;
+        let (start, _) = prepass::pixel_start(|p| field.distance(p), view, &marching, x, y);
         let mut clearance = f64::INFINITY;
         let mut grazes = Vec::new();
         let refines = marching.settings.method.refines();
@@ -254,7 +256,8 @@ impl PixelCheck<'_, '_> {
             ro,
             rd,
             &marching,
-            |sample| {
+            start,
+            |sample: Sample<f64>| {
                 let threshold = marching.threshold(sample.t);
                 let ratio = if sample.d >= threshold {
                     sample.d / threshold

@@ -5,12 +5,17 @@
 //! reported by the next call. The adapter is chosen by [`AdapterChoice`] (by default from
 //! `WGPU_ADAPTER_NAME` and `WGPU_BACKEND`), and named in [`Gpu::adapter`].
 
-mod render;
+mod renderer;
 mod sampler;
+mod trace;
 
+use std::borrow::Cow;
 use std::sync::{Arc, Mutex, mpsc};
 
-pub use render::{GpuRender, Renderer, TILE, Timing, TimingSource};
+use sdf_codegen::UniformLayout;
+use wgpu::util::DeviceExt;
+
+pub use renderer::{FrameTimes, GpuPicture, GpuRender, Output, Renderer, Timing, TimingSource};
 
 /// Why the GPU could not do what was asked.
 #[derive(Debug, thiserror::Error)]
@@ -58,6 +63,8 @@ pub struct Gpu {
     queue: wgpu::Queue,
     adapter: String,
     timestamps: bool,
+    /// The largest storage binding (and buffer) the device allows.
+    binding_limit: u64,
     lost: Arc<Mutex<Option<String>>>,
 }
 
@@ -110,6 +117,17 @@ impl Gpu {
         };
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        // The adapter's own buffer limits, so that a 4K picture or record fits one binding
+        // where the card allows it (the defaults stop at 128 MiB).
+        let limits = adapter.limits();
+        let required_limits = wgpu::Limits {
+            max_buffer_size: limits.max_buffer_size,
+            max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
+            ..wgpu::Limits::default()
+        };
+        let binding_limit = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
         let descriptor = wgpu::DeviceDescriptor {
             label: Some("sdf"),
             required_features: if timestamps {
@@ -117,6 +135,7 @@ impl Gpu {
             } else {
                 wgpu::Features::empty()
             },
+            required_limits,
             ..Default::default()
         };
         let (device, queue) = pollster::block_on(adapter.request_device(&descriptor))
@@ -133,6 +152,7 @@ impl Gpu {
             queue,
             adapter: format!("{} ({:?})", info.name, info.backend),
             timestamps,
+            binding_limit,
             lost,
         })
     }
@@ -197,6 +217,169 @@ impl Gpu {
         })
     }
 
+    /// The largest storage binding (and buffer) this device allows.
+    fn binding_limit(&self) -> u64 {
+        self.binding_limit
+    }
+
+    fn timing_source(&self) -> TimingSource {
+        if self.timestamps {
+            TimingSource::Timestamps
+        } else {
+            TimingSource::WallClock
+        }
+    }
+
+    /// A compute pipeline, entry point `main`, from a module that naga validated or from WGSL
+    /// that wgpu parses; with the bind group layouts `layouts` (`None`: derived from the
+    /// shader).
+    fn pipeline(
+        &self,
+        label: &str,
+        source: wgpu::ShaderSource<'_>,
+        layouts: Option<&[Option<&wgpu::BindGroupLayout>]>,
+    ) -> Result<wgpu::ComputePipeline, GpuError> {
+        self.checked(GpuError::Kernel, || {
+            let module = self
+                .device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(label),
+                    source,
+                });
+            let layout = layouts.map(|layouts| {
+                self.device
+                    .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                        label: Some(label),
+                        bind_group_layouts: layouts,
+                        immediate_size: 0,
+                    })
+            });
+            self.device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(label),
+                    layout: layout.as_ref(),
+                    module: &module,
+                    entry_point: Some("main"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+        })
+    }
+
+    /// Group 0 of the compute and picture stages: the frame uniform at binding 0, and three
+    /// storage buffers (the output, the tile starts, the depth range) that a kernel may leave
+    /// unused.
+    fn frame_layout(&self) -> Result<wgpu::BindGroupLayout, GpuError> {
+        let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty,
+            count: None,
+        };
+        let storage = wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: false },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        };
+        self.checked(GpuError::Runtime, || {
+            self.device
+                .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some("frame"),
+                    entries: &[
+                        entry(0, UNIFORM),
+                        entry(1, storage),
+                        entry(2, storage),
+                        entry(3, storage),
+                    ],
+                })
+        })
+    }
+
+    /// The scene's parameter group: one uniform at binding 0.
+    fn params_layout(&self) -> Result<wgpu::BindGroupLayout, GpuError> {
+        self.checked(GpuError::Runtime, || {
+            self.device
+                .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some("parameters"),
+                    entries: &[wgpu::BindGroupLayoutEntry {
+                        binding: 0,
+                        visibility: wgpu::ShaderStages::COMPUTE,
+                        ty: UNIFORM,
+                        count: None,
+                    }],
+                })
+        })
+    }
+
+    fn uniform(&self, label: &str, bytes: &[u8]) -> Result<wgpu::Buffer, GpuError> {
+        self.checked(GpuError::Runtime, || {
+            self.device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(label),
+                    contents: bytes,
+                    usage: wgpu::BufferUsages::UNIFORM,
+                })
+        })
+    }
+
+    /// The scene's parameter uniform as a new buffer (see [`param_bytes`]); `None` when the
+    /// scene has no parameters.
+    fn params(
+        &self,
+        layout: Option<&UniformLayout>,
+        values: &[f32],
+    ) -> Result<Option<(u32, wgpu::Buffer)>, GpuError> {
+        let Some(u) = layout else {
+            return Ok(None);
+        };
+        Ok(Some((
+            u.group,
+            self.uniform("parameters", &param_bytes(u, values))?,
+        )))
+    }
+
+    /// Bind group 0 with `entries` at bindings 0, 1, ..., and the parameter group if any,
+    /// for a pipeline whose layout came from its shader.
+    fn bind_groups(
+        &self,
+        pipeline: &wgpu::ComputePipeline,
+        entries: &[wgpu::BindingResource<'_>],
+        params: Option<&(u32, wgpu::Buffer)>,
+    ) -> Result<Vec<(u32, wgpu::BindGroup)>, GpuError> {
+        self.checked(GpuError::Runtime, || {
+            let entries: Vec<_> = entries
+                .iter()
+                .enumerate()
+                .map(|(i, resource)| wgpu::BindGroupEntry {
+                    binding: i as u32,
+                    resource: resource.clone(),
+                })
+                .collect();
+            let mut groups = vec![(
+                0,
+                self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: None,
+                    layout: &pipeline.get_bind_group_layout(0),
+                    entries: &entries,
+                }),
+            )];
+            if let Some((group, buffer)) = params {
+                groups.push((
+                    *group,
+                    self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("parameters"),
+                        layout: &pipeline.get_bind_group_layout(*group),
+                        entries: &[wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: buffer.as_entire_binding(),
+                        }],
+                    }),
+                ));
+            }
+            groups
+        })
+    }
+
     /// One compute pass of `pipeline` with its bind groups, submitted.
     fn dispatch(
         &self,
@@ -228,20 +411,144 @@ impl Gpu {
         let mut encoder = self.device.create_command_encoder(&Default::default());
         encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
         self.queue.submit([encoder.finish()]);
-        let (sender, receiver) = mpsc::channel();
-        staging.map_async(wgpu::MapMode::Read, .., move |r| {
+        self.map(&staging, size)
+    }
+
+    /// The first `size` bytes of a `MAP_READ` buffer, once the queue has written them.
+    fn map(&self, staging: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, GpuError> {
+        let mut bytes = Mapping::start(staging.clone()).finish(self)?;
+        bytes.truncate(size as usize);
+        Ok(bytes)
+    }
+
+    /// Timestamp queries for `pairs` passes, where the adapter has them.
+    fn timer(&self, pairs: usize) -> Result<Option<Timer>, GpuError> {
+        if !self.timestamps {
+            return Ok(None);
+        }
+        let count = 2 * pairs as u32;
+        let queries = self.checked(GpuError::Runtime, || {
+            self.device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("frame times"),
+                ty: wgpu::QueryType::Timestamp,
+                count,
+            })
+        })?;
+        let size = 8 * count as u64;
+        Ok(Some(Timer {
+            queries,
+            count,
+            resolved: self.buffer(
+                "timestamps",
+                size,
+                wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            )?,
+            readback: self.buffer(
+                "timestamps readback",
+                size,
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            )?,
+        }))
+    }
+
+    /// Milliseconds between each pair of resolved timestamps.
+    fn pair_ms(&self, bytes: &[u8]) -> Vec<f64> {
+        let period = self.queue.get_timestamp_period() as f64;
+        bytes
+            .chunks_exact(16)
+            .map(|pair| {
+                let begin = u64::from_le_bytes(pair[..8].try_into().expect("8 bytes"));
+                let end = u64::from_le_bytes(pair[8..].try_into().expect("8 bytes"));
+                end.saturating_sub(begin) as f64 * period * 1e-6
+            })
+            .collect()
+    }
+}
+
+const UNIFORM: wgpu::BindingType = wgpu::BindingType::Buffer {
+    ty: wgpu::BufferBindingType::Uniform,
+    has_dynamic_offset: false,
+    min_binding_size: None,
+};
+
+/// Timestamp queries with the buffers that bring them back.
+struct Timer {
+    queries: wgpu::QuerySet,
+    count: u32,
+    resolved: wgpu::Buffer,
+    readback: wgpu::Buffer,
+}
+
+impl Timer {
+    /// Resolves the queries into the readback buffer, at the end of `encoder`.
+    fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.resolve_query_set(&self.queries, 0..self.count, &self.resolved, 0);
+        encoder.copy_buffer_to_buffer(&self.resolved, 0, &self.readback, 0, self.readback.size());
+    }
+
+    /// Each pass's milliseconds, once the passes are submitted.
+    fn read(&self, gpu: &Gpu) -> Result<Vec<f64>, GpuError> {
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        self.resolve(&mut encoder);
+        gpu.queue.submit([encoder.finish()]);
+        let bytes = gpu.map(&self.readback, self.readback.size())?;
+        Ok(gpu.pair_ms(&bytes))
+    }
+}
+
+/// A `MAP_READ` buffer being mapped: its bytes come with [`Mapping::finish`].
+struct Mapping {
+    buffer: wgpu::Buffer,
+    done: mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>,
+}
+
+impl Mapping {
+    /// Asks for the buffer's bytes once the work submitted so far has written them.
+    fn start(buffer: wgpu::Buffer) -> Mapping {
+        let (sender, done) = mpsc::channel();
+        buffer.map_async(wgpu::MapMode::Read, .., move |r| {
             let _ = sender.send(r);
         });
-        self.wait()?;
-        receiver
-            .recv()
-            .map_err(|e| GpuError::Runtime(e.to_string()))?
-            .map_err(|e| GpuError::Runtime(e.to_string()))?;
-        let bytes = staging
+        Mapping { buffer, done }
+    }
+
+    /// Waits for the bytes, copies them out and unmaps the buffer.
+    fn finish(self, gpu: &Gpu) -> Result<Vec<u8>, GpuError> {
+        loop {
+            match self.done.try_recv() {
+                Ok(result) => {
+                    result.map_err(|e| GpuError::Runtime(e.to_string()))?;
+                    break;
+                }
+                Err(mpsc::TryRecvError::Empty) => gpu.wait()?,
+                Err(mpsc::TryRecvError::Disconnected) => {
+                    return Err(GpuError::Runtime("the buffer mapping was dropped".into()));
+                }
+            }
+        }
+        let bytes = self
+            .buffer
             .get_mapped_range(..)
             .map_err(|e| GpuError::Runtime(e.to_string()))?
             .to_vec();
-        staging.unmap();
+        self.buffer.unmap();
         Ok(bytes)
     }
+}
+
+/// The bytes of the scene's parameter uniform: `values` in `Program::params` order, defaults
+/// for the rest.
+fn param_bytes(u: &UniformLayout, values: &[f32]) -> Vec<u8> {
+    let mut bytes = vec![0u8; u.size as usize];
+    for f in &u.fields {
+        let value = values.get(f.index as usize).copied().unwrap_or(f.default);
+        bytes[f.offset as usize..f.offset as usize + 4].copy_from_slice(&value.to_le_bytes());
+    }
+    bytes
+}
+
+/// A kernel's validated module as wgpu's shader source: wgpu validates it again, but does
+/// not parse the text again.
+fn naga_source(module: wgpu::naga::Module) -> wgpu::ShaderSource<'static> {
+    wgpu::ShaderSource::Naga(Cow::Owned(module))
 }

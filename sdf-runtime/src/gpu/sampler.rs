@@ -6,8 +6,7 @@ use sdf_codegen::kernel::{SAMPLE_ROW, SAMPLE_WORKGROUP, emit_sampler};
 use sdf_dsl::Program;
 use wgpu::util::DeviceExt;
 
-use super::render::naga_source;
-use super::{Gpu, GpuError};
+use super::{Gpu, GpuError, naga_source};
 
 /// Points per dispatch: 16 MiB of `vec4<f32>`, well inside the default 128 MiB storage
 /// binding, and a dispatch short enough for any driver's watchdog.
@@ -18,7 +17,7 @@ impl Gpu {
     /// the scene's WGSL on this GPU (the kernel of `sdf_codegen::kernel::emit_sampler`).
     pub fn sample(&self, program: &Program, points: &[Vec3]) -> Result<Vec<f32>, GpuError> {
         let kernel = emit_sampler(program)?;
-        let pipeline = self.pipeline("point sampler", naga_source(kernel.module))?;
+        let pipeline = self.pipeline("point sampler", naga_source(kernel.module), None)?;
         let params = self.params(kernel.scene.uniforms.as_ref(), &[])?;
         let mut out = Vec::with_capacity(points.len());
         for chunk in points.chunks(CHUNK) {

@@ -1,0 +1,81 @@
+//! The picture stage: the 8-bit picture of every pixel of the band, `sdf_march::Picture`
+//! on the GPU (`Render::rgb8`), packed RGBA8 with alpha 1. The depth picture takes two
+//! passes: the first stores each hit's depth as ordered bits and the frame's nearest and
+//! farthest hit, the second turns them into greys.
+@group(0) @binding(1) var<storage, read_write> picture: array<u32>;
+// The nearest and farthest hit's depth, as ordered bits (0xffffffff and 0 before the frame).
+@group(0) @binding(3) var<storage, read_write> depth_range: array<atomic<u32>, 2>;
+
+@compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    //#if refines
+    if frame.pass_kind == PASS_PREPASS {
+        prepass(id.xy);
+        return;
+    }
+    //#endif
+    if id.x >= frame.tile_size.x || id.y >= frame.tile_size.y {
+        return;
+    }
+    let px = frame.tile_origin + id.xy;
+    let i = px.y * frame.resolution.x + px.x;
+    if frame.pass_kind == PASS_DEPTH {
+        picture[i] = depth_grey(picture[i]);
+        return;
+    }
+    picture[i] = texel(render_pixel(px));
+}
+
+// Bits of `t` whose order as u32 is the order of the floats.
+fn ordered(t: f32) -> u32 {
+    let bits = bitcast<u32>(t);
+    return select(bits | 0x80000000u, ~bits, (bits & 0x80000000u) != 0u);
+}
+
+fn unordered(bits: u32) -> f32 {
+    return bitcast<f32>(select(~bits, bits & 0x7fffffffu, (bits & 0x80000000u) != 0u));
+}
+
+fn texel(p: Pixel) -> u32 {
+    let hit = p.outcome == HIT;
+    var rgb = vec3<f32>(0.0);
+    switch frame.picture {
+        case PICTURE_DEPTH: {
+            // Misses are 0, which no hit's ordered depth is.
+            if !hit {
+                return 0u;
+            }
+            let bits = ordered(p.t);
+            atomicMin(&depth_range[0], bits);
+            atomicMax(&depth_range[1], bits);
+            return bits;
+        }
+        case PICTURE_NORMAL: {
+            rgb = select(vec3<f32>(0.0), 0.5 + 0.5 * p.normal, hit);
+        }
+        case PICTURE_STEPS: {
+            // (A refinement may end a few steps past the budget.)
+            let f = min(f32(p.steps) / f32(max(frame.max_steps, 1u)), 1.0);
+            rgb = vec3<f32>(f, 1.0 - f, 0.0);
+        }
+        case PICTURE_OUTCOME: {
+            rgb = select(vec3<f32>(0.0), vec3<f32>(0.9, 0.1, 0.1), p.outcome == LIMIT);
+            rgb = select(rgb, vec3<f32>(0.2, 0.8, 0.2), hit);
+        }
+        default: {
+            rgb = p.color;
+        }
+    }
+    return pack4x8unorm(vec4<f32>(rgb, 1.0));
+}
+
+// The depth picture's grey: white at the nearest hit to dark grey at the farthest.
+fn depth_grey(bits: u32) -> u32 {
+    if bits == 0u {
+        return pack4x8unorm(vec4<f32>(0.0, 0.0, 0.0, 1.0));
+    }
+    let near = unordered(atomicLoad(&depth_range[0]));
+    let far = unordered(atomicLoad(&depth_range[1]));
+    let span = max(far - near, 1e-9);
+    return pack4x8unorm(vec4<f32>(vec3<f32>(1.0 - 0.75 * (unordered(bits) - near) / span), 1.0));
+}

@@ -1,0 +1,901 @@
+//! The frame path: a compiled kernel with resources that persist from frame to frame.
+//!
+//! A [`Renderer`] compiles each stage it is asked for once (the picture stage for pictures,
+//! the compute stage for full records) and keeps, per image size, its uniforms, buffers,
+//! bind groups and timestamp queries. A frame is one compute pass: the cone pre-pass where
+//! the method has it, every pixel in one dispatch, and for the depth picture the pass that
+//! maps depths to greys, between one pair of timestamps. Pictures stay on the GPU until read;
+//! a sequence of frames is submitted without waiting for the one before ([`Renderer::sequence`],
+//! [`Renderer::time`]).
+//!
+//! Full records of an image larger than one storage binding go in bands of rows, one pass
+//! and one readback each; so does a picture larger than one binding, through the records.
+
+use std::time::Instant;
+
+use sdf_codegen::UniformLayout;
+use sdf_codegen::kernel::{
+    self, FRAME_SIZE, Frame, KernelOptions, PIXEL_SIZE, Pass, Stage, TILE_START_SIZE, Tile,
+    TileStart, WORKGROUP,
+};
+use sdf_dsl::Program;
+use sdf_march::{Lighting, Marching, Method, Picture, Render, View, prepass};
+
+use super::{Gpu, GpuError, naga_source};
+
+/// Where a GPU time comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TimingSource {
+    /// A pair of timestamp queries around the frame's pass: the kernel's own time.
+    Timestamps,
+    /// The wall clock around submit and wait (the adapter has no timestamp queries).
+    WallClock,
+}
+
+impl TimingSource {
+    pub fn name(self) -> &'static str {
+        match self {
+            TimingSource::Timestamps => "timestamps",
+            TimingSource::WallClock => "wall clock",
+        }
+    }
+}
+
+/// How long a frame took.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timing {
+    /// On the GPU, from `source`.
+    pub ms: f64,
+    pub source: TimingSource,
+    /// On the wall clock, from the submission to the end of the readback, if any.
+    pub wall_ms: f64,
+}
+
+/// A GPU render's full records, with the adapter that made it and its time.
+#[derive(Clone, Debug)]
+pub struct GpuRender {
+    pub render: Render<f32>,
+    pub adapter: String,
+    pub timing: Timing,
+}
+
+/// A GPU picture: 8-bit RGBA, rows from the top, alpha 255.
+#[derive(Clone, Debug)]
+pub struct GpuPicture {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+    pub timing: Timing,
+}
+
+impl GpuPicture {
+    /// The picture without its alpha channel, in the same memory.
+    pub fn into_rgb8(self) -> Vec<u8> {
+        let mut bytes = self.rgba;
+        let pixels = bytes.len() / 4;
+        for i in 0..pixels {
+            bytes.copy_within(4 * i..4 * i + 3, 3 * i);
+        }
+        bytes.truncate(3 * pixels);
+        bytes
+    }
+}
+
+/// What a frame writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Output {
+    /// The 8-bit picture.
+    Picture(Picture),
+    /// Every pixel's full record (colour, depth, normal, outcome, steps, evaluations).
+    Records,
+}
+
+/// Frames timed back to back ([`Renderer::time`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameTimes {
+    /// Each frame's GPU ms, in order, from `source`.
+    pub gpu_ms: Vec<f64>,
+    pub source: TimingSource,
+    /// The wall clock over all the frames, from the first submission to the last frame's end,
+    /// divided by their number.
+    pub wall_ms: f64,
+}
+
+impl FrameTimes {
+    /// The median GPU ms.
+    pub fn median_ms(&self) -> f64 {
+        let mut ms = self.gpu_ms.clone();
+        ms.sort_by(f64::total_cmp);
+        ms.get(ms.len() / 2).copied().unwrap_or(f64::NAN)
+    }
+}
+
+/// Frames of a sequence in flight at once: while one is read back, the next is drawn.
+const IN_FLIGHT: usize = 3;
+/// Uniform slots are this far apart (wgpu's largest uniform offset alignment).
+const SLOT: u64 = 256;
+/// The most output bytes one band of records writes.
+const BAND_BYTES: u64 = 256 << 20;
+
+/// A compiled raymarch kernel, ready to render any view with its lighting and method.
+pub struct Renderer<'g> {
+    gpu: &'g Gpu,
+    source: Source,
+    /// What the kernel was compiled for, and the scene (for the method's step scale); none
+    /// for WGSL from elsewhere, which gets the chapter's plain settings.
+    compiled: Option<(Lighting, Method, Program)>,
+    records: Option<StageKernel>,
+    picture: Option<StageKernel>,
+    /// The most output bytes one band of records writes.
+    band_bytes: u64,
+}
+
+enum Source {
+    Generated {
+        program: Program,
+        lighting: Lighting,
+        method: Method,
+    },
+    /// A records kernel from elsewhere, compiled when the renderer was made.
+    Wgsl,
+}
+
+/// One stage's pipeline, the layout it shares with every kernel, and its resources for the
+/// last image size.
+struct StageKernel {
+    pipeline: wgpu::ComputePipeline,
+    frame_layout: wgpu::BindGroupLayout,
+    params: Option<(u32, wgpu::Buffer, wgpu::BindGroup)>,
+    uniforms: Option<UniformLayout>,
+    target: Option<Target>,
+}
+
+/// The resources of one image size: uniform slots (the pre-pass, the depth pass, then one
+/// per band), the output, the tile starts, the depth range, and a bind group per slot.
+struct Target {
+    size: (u32, u32),
+    bands: Vec<Tile>,
+    slots: wgpu::Buffer,
+    output: wgpu::Buffer,
+    starts: wgpu::Buffer,
+    depth_range: wgpu::Buffer,
+    groups: Vec<wgpu::BindGroup>,
+    /// Readback buffers for the output, made when first needed.
+    staging: Vec<wgpu::Buffer>,
+}
+
+const PREPASS_SLOT: usize = 0;
+const DEPTH_SLOT: usize = 1;
+const FIRST_BAND_SLOT: usize = 2;
+
+impl Gpu {
+    /// Renders `view` of `program` on this GPU: every pixel's full record.
+    pub fn render(&self, program: &Program, view: &View) -> Result<GpuRender, GpuError> {
+        view.validate_for(program)?;
+        self.renderer(program, &view.lighting, view.settings.method)?
+            .render(view)
+    }
+
+    /// The 8-bit `picture` of `view` of `program`, drawn on this GPU.
+    pub fn picture(
+        &self,
+        program: &Program,
+        view: &View,
+        picture: Picture,
+    ) -> Result<GpuPicture, GpuError> {
+        view.validate_for(program)?;
+        self.renderer(program, &view.lighting, view.settings.method)?
+            .picture(view, picture)
+    }
+
+    /// A renderer of `program` with `lighting` and `method`, to render many views; each
+    /// stage is compiled when first used.
+    pub fn renderer(
+        &self,
+        program: &Program,
+        lighting: &Lighting,
+        method: Method,
+    ) -> Result<Renderer<'_>, GpuError> {
+        Ok(Renderer {
+            gpu: self,
+            source: Source::Generated {
+                program: program.clone(),
+                lighting: *lighting,
+                method,
+            },
+            compiled: None,
+            records: None,
+            picture: None,
+            band_bytes: BAND_BYTES,
+        }
+        .compiled_for(program, lighting, method))
+    }
+
+    /// A renderer from any WGSL with the generated compute stage's interface (entry point
+    /// `main`, `Frame` at group 0 binding 0, `Pixel` records of the band at binding 1,
+    /// parameters as `uniforms` say): for hand-written baselines, and for tests that inject a
+    /// faulty kernel. It renders records only.
+    pub fn renderer_from_wgsl(
+        &self,
+        source: &str,
+        uniforms: Option<UniformLayout>,
+    ) -> Result<Renderer<'_>, GpuError> {
+        let kernel = StageKernel::new(self, wgpu::ShaderSource::Wgsl(source.into()), uniforms)?;
+        Ok(Renderer {
+            gpu: self,
+            source: Source::Wgsl,
+            compiled: None,
+            records: Some(kernel),
+            picture: None,
+            band_bytes: BAND_BYTES,
+        })
+    }
+}
+
+impl StageKernel {
+    fn new(
+        gpu: &Gpu,
+        source: wgpu::ShaderSource<'_>,
+        uniforms: Option<UniformLayout>,
+    ) -> Result<StageKernel, GpuError> {
+        let frame_layout = gpu.frame_layout()?;
+        let params_layout = match &uniforms {
+            Some(_) => Some(gpu.params_layout()?),
+            None => None,
+        };
+        let mut layouts: Vec<Option<&wgpu::BindGroupLayout>> = vec![Some(&frame_layout)];
+        if let (Some(u), Some(layout)) = (&uniforms, &params_layout) {
+            layouts.resize(u.group as usize + 1, None);
+            layouts[u.group as usize] = Some(layout);
+        }
+        let pipeline = gpu.pipeline("raymarch", source, Some(&layouts))?;
+        let params = match (&uniforms, params_layout) {
+            (Some(u), Some(layout)) => {
+                let buffer = gpu.buffer(
+                    "parameters",
+                    u.size as u64,
+                    wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                )?;
+                let group = gpu.checked(GpuError::Runtime, || {
+                    gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("parameters"),
+                        layout: &layout,
+                        entries: &[wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: buffer.as_entire_binding(),
+                        }],
+                    })
+                })?;
+                Some((u.group, buffer, group))
+            }
+            _ => None,
+        };
+        Ok(StageKernel {
+            pipeline,
+            frame_layout,
+            params,
+            uniforms,
+            target: None,
+        })
+    }
+
+    /// The pipeline, the parameter group and the resources for a `width` x `height` image
+    /// writing `bytes_per_pixel` per pixel, kept while the size stays.
+    #[allow(clippy::type_complexity)]
+    fn target(
+        &mut self,
+        gpu: &Gpu,
+        width: u32,
+        height: u32,
+        bytes_per_pixel: u64,
+        band_bytes: u64,
+    ) -> Result<
+        (
+            &wgpu::ComputePipeline,
+            Option<&(u32, wgpu::Buffer, wgpu::BindGroup)>,
+            &mut Target,
+        ),
+        GpuError,
+    > {
+        if self.target.as_ref().map(|t| t.size) != Some((width, height)) {
+            self.target = None;
+            self.target = Some(Target::new(
+                gpu,
+                &self.frame_layout,
+                (width, height),
+                bytes_per_pixel,
+                band_bytes,
+            )?);
+        }
+        let target = self.target.as_mut().expect("made above");
+        Ok((&self.pipeline, self.params.as_ref(), target))
+    }
+}
+
+impl Target {
+    fn new(
+        gpu: &Gpu,
+        layout: &wgpu::BindGroupLayout,
+        (width, height): (u32, u32),
+        bytes_per_pixel: u64,
+        band_bytes: u64,
+    ) -> Result<Target, GpuError> {
+        let row = width as u64 * bytes_per_pixel;
+        let fit = gpu.binding_limit().min(band_bytes) / row;
+        let rows = if fit >= height as u64 {
+            height
+        } else {
+            (fit as u32 / WORKGROUP[1] * WORKGROUP[1]).max(1)
+        };
+        let bands: Vec<Tile> = (0..height)
+            .step_by(rows as usize)
+            .map(|y| Tile {
+                origin: [0, y],
+                size: [width, rows.min(height - y)],
+            })
+            .collect();
+        let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC;
+        let slots = gpu.buffer(
+            "frames",
+            SLOT * (FIRST_BAND_SLOT + bands.len()) as u64,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        )?;
+        let output = gpu.buffer("output", rows as u64 * row, storage)?;
+        let [across, down] = prepass::tiles(width, height);
+        let starts = gpu.buffer(
+            "tile starts",
+            (across * down) as u64 * TILE_START_SIZE as u64,
+            storage,
+        )?;
+        let depth_range = gpu.buffer(
+            "depth range",
+            8,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        )?;
+        let groups = (0..FIRST_BAND_SLOT + bands.len())
+            .map(|slot| {
+                gpu.checked(GpuError::Runtime, || {
+                    let entries = [
+                        wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                            buffer: &slots,
+                            offset: slot as u64 * SLOT,
+                            size: wgpu::BufferSize::new(FRAME_SIZE as u64),
+                        }),
+                        output.as_entire_binding(),
+                        starts.as_entire_binding(),
+                        depth_range.as_entire_binding(),
+                    ];
+                    let entries: Vec<_> = entries
+                        .into_iter()
+                        .enumerate()
+                        .map(|(i, resource)| wgpu::BindGroupEntry {
+                            binding: i as u32,
+                            resource,
+                        })
+                        .collect();
+                    gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("frame"),
+                        layout,
+                        entries: &entries,
+                    })
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(Target {
+            size: (width, height),
+            bands,
+            slots,
+            output,
+            starts,
+            depth_range,
+            groups,
+            staging: Vec::new(),
+        })
+    }
+
+    /// Readback buffer `i` of the size of the output.
+    fn staging(&mut self, gpu: &Gpu, i: usize) -> Result<wgpu::Buffer, GpuError> {
+        while self.staging.len() <= i {
+            let buffer = gpu.buffer(
+                "readback",
+                self.output.size(),
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            )?;
+            self.staging.push(buffer);
+        }
+        Ok(self.staging[i].clone())
+    }
+}
+
+/// One frame, ready to encode: what each uniform slot holds.
+struct FramePlan {
+    marching: Marching,
+    prepass: bool,
+    depth: bool,
+}
+
+impl Renderer<'_> {
+    /// Declares what the kernel was compiled for, so that frames carry the scene's step scale
+    /// and footprint slope and views are checked against it: for WGSL that `sdf emit` wrote.
+    pub fn compiled_for(mut self, program: &Program, lighting: &Lighting, method: Method) -> Self {
+        self.compiled = Some((*lighting, method, program.clone()));
+        self
+    }
+
+    /// Limits a band of records to `bytes` (at least a row of eight pixels' records each), so
+    /// that tests can take the path of images larger than a binding.
+    #[doc(hidden)]
+    pub fn with_band_bytes(mut self, bytes: u64) -> Self {
+        self.band_bytes = bytes;
+        self
+    }
+
+    /// Every pixel's full record of `view` (its lighting and method must be the ones this
+    /// kernel was compiled with), read back and decoded.
+    pub fn render(&mut self, view: &View) -> Result<GpuRender, GpuError> {
+        let marching = self.marching(view)?;
+        let gpu = self.gpu;
+        let (w, h) = (view.width, view.height);
+        let band_bytes = self.band_bytes;
+        let kernel = self.kernel(Stage::Compute)?;
+        write_params(gpu, kernel, view);
+        let (pipeline, params, target) = kernel.target(gpu, w, h, PIXEL_SIZE as u64, band_bytes)?;
+        let staging = target.staging(gpu, 0)?;
+        let plan = FramePlan {
+            marching,
+            prepass: marching.prepass,
+            depth: false,
+        };
+        let mut pixels = Vec::with_capacity(w as usize * h as usize);
+        let (mut ms, mut wall_ms) = (0.0, 0.0);
+        let timer = gpu.timer(target.bands.len())?;
+        let starts = match plan.prepass {
+            true => Some(gpu.buffer(
+                "tile starts readback",
+                target.starts.size(),
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            )?),
+            false => None,
+        };
+        for b in 0..target.bands.len() {
+            let start = Instant::now();
+            let band = target.bands[b];
+            let bytes = band.size[0] as u64 * band.size[1] as u64 * PIXEL_SIZE as u64;
+            let first = b == 0;
+            gpu.checked(GpuError::Runtime, || {
+                let mut encoder = gpu.device.create_command_encoder(&Default::default());
+                write_slots(gpu, target, view, &plan, Output::Records, first);
+                encode_pass(
+                    &mut encoder,
+                    pipeline,
+                    params,
+                    target,
+                    &plan,
+                    Some(b),
+                    first,
+                    timer.as_ref().map(|t| (&t.queries, b as u32)),
+                );
+                encoder.copy_buffer_to_buffer(&target.output, 0, &staging, 0, bytes);
+                if let Some(starts) = starts.as_ref().filter(|_| first) {
+                    encoder.copy_buffer_to_buffer(&target.starts, 0, starts, 0, starts.size());
+                }
+                gpu.queue.submit([encoder.finish()]);
+            })?;
+            let records = gpu.map(&staging, bytes)?;
+            pixels.extend(
+                kernel::decode_pixels(&records).map_err(|e| GpuError::Runtime(e.to_string()))?,
+            );
+            wall_ms += start.elapsed().as_secs_f64() * 1e3;
+            if timer.is_none() {
+                ms = wall_ms;
+            }
+        }
+        if let Some(timer) = &timer {
+            ms = timer.read(gpu)?.iter().sum();
+        }
+        let prepass_evaluations = match starts {
+            Some(buffer) => {
+                let bytes = gpu.map(&buffer, buffer.size())?;
+                bytemuck::pod_collect_to_vec::<u8, TileStart>(&bytes)
+                    .iter()
+                    .map(|s| s.evaluations as u64)
+                    .sum()
+            }
+            None => 0,
+        };
+        Ok(GpuRender {
+            render: Render {
+                width: w,
+                height: h,
+                pixels,
+                prepass_evaluations,
+            },
+            adapter: gpu.adapter.clone(),
+            timing: Timing {
+                ms,
+                source: gpu.timing_source(),
+                wall_ms,
+            },
+        })
+    }
+
+    /// The 8-bit `picture` of `view`, drawn on the GPU and read back.
+    pub fn picture(&mut self, view: &View, picture: Picture) -> Result<GpuPicture, GpuError> {
+        let mut out = None;
+        self.sequence(std::slice::from_ref(view), picture, |_, p| out = Some(p))?;
+        out.ok_or_else(|| GpuError::Runtime("the frame was not read back".into()))
+    }
+
+    /// Draws `picture` of each of `views` in turn and hands each to `each` with its index,
+    /// in order. Up to three frames are in flight: frame k + 1 is submitted before frame k is
+    /// read back.
+    pub fn sequence(
+        &mut self,
+        views: &[View],
+        picture: Picture,
+        mut each: impl FnMut(usize, GpuPicture),
+    ) -> Result<(), GpuError> {
+        if views.iter().any(|v| !self.picture_fits(v)) {
+            // Larger than one binding: through the records, in bands.
+            for (i, view) in views.iter().enumerate() {
+                let frame = self.render(view)?;
+                each(
+                    i,
+                    GpuPicture {
+                        width: view.width,
+                        height: view.height,
+                        rgba: frame
+                            .render
+                            .rgb8(picture, view.settings.max_steps)
+                            .chunks_exact(3)
+                            .flat_map(|p| [p[0], p[1], p[2], 255])
+                            .collect(),
+                        timing: frame.timing,
+                    },
+                );
+            }
+            return Ok(());
+        }
+        let gpu = self.gpu;
+        let mut pending: std::collections::VecDeque<InFlight> = Default::default();
+        for (i, view) in views.iter().enumerate() {
+            if pending.len() == IN_FLIGHT {
+                let done = pending.pop_front().expect("a frame in flight");
+                each(done.index, done.finish(gpu)?);
+            }
+            let slot = i % IN_FLIGHT;
+            let frame = self.submit_picture(view, picture, slot, i)?;
+            pending.push_back(frame);
+        }
+        while let Some(done) = pending.pop_front() {
+            each(done.index, done.finish(gpu)?);
+        }
+        Ok(())
+    }
+
+    /// Draws `output` of `view` `frames` times back to back (after as many unread frames to
+    /// warm the card), nothing read back but the timestamps.
+    pub fn time(
+        &mut self,
+        view: &View,
+        output: Output,
+        frames: usize,
+    ) -> Result<FrameTimes, GpuError> {
+        let marching = self.marching(view)?;
+        let gpu = self.gpu;
+        let frames = frames.max(1);
+        let (stage, bytes_per_pixel, depth) = match output {
+            Output::Records => (Stage::Compute, PIXEL_SIZE as u64, false),
+            Output::Picture(p) => (Stage::Picture, 4, p == Picture::Depth),
+        };
+        if let Output::Picture(_) = output
+            && !self.picture_fits(view)
+        {
+            return Err(GpuError::Runtime(format!(
+                "a {} x {} picture is larger than this GPU's largest storage binding",
+                view.width, view.height
+            )));
+        }
+        let band_bytes = self.band_bytes;
+        let kernel = self.kernel(stage)?;
+        write_params(gpu, kernel, view);
+        let (pipeline, params, target) =
+            kernel.target(gpu, view.width, view.height, bytes_per_pixel, band_bytes)?;
+        let plan = FramePlan {
+            marching,
+            prepass: marching.prepass,
+            depth,
+        };
+        let bands = target.bands.len();
+        let timer = gpu.timer(frames * bands)?;
+        let mut start = Instant::now();
+        for k in 0..2 * frames {
+            if k == frames {
+                gpu.wait()?;
+                start = Instant::now();
+            }
+            gpu.checked(GpuError::Runtime, || {
+                let mut encoder = gpu.device.create_command_encoder(&Default::default());
+                write_slots(gpu, target, view, &plan, output, true);
+                for b in 0..bands {
+                    let query = (k >= frames)
+                        .then_some(())
+                        .and(timer.as_ref())
+                        .map(|t| (&t.queries, ((k - frames) * bands + b) as u32));
+                    let band = (output == Output::Records).then_some(b);
+                    encode_pass(
+                        &mut encoder,
+                        pipeline,
+                        params,
+                        target,
+                        &plan,
+                        band,
+                        b == 0,
+                        query,
+                    );
+                }
+                gpu.queue.submit([encoder.finish()]);
+            })?;
+        }
+        gpu.wait()?;
+        let wall_ms = start.elapsed().as_secs_f64() * 1e3 / frames as f64;
+        let gpu_ms = match &timer {
+            Some(timer) => timer
+                .read(gpu)?
+                .chunks(bands)
+                .map(|band| band.iter().sum())
+                .collect(),
+            None => vec![wall_ms; frames],
+        };
+        Ok(FrameTimes {
+            gpu_ms,
+            source: gpu.timing_source(),
+            wall_ms,
+        })
+    }
+
+    /// Whether `view`'s picture fits in one storage binding.
+    fn picture_fits(&self, view: &View) -> bool {
+        view.width as u64 * view.height as u64 * 4 <= self.gpu.binding_limit()
+    }
+
+    /// Encodes and submits one picture frame into readback slot `slot`.
+    fn submit_picture(
+        &mut self,
+        view: &View,
+        picture: Picture,
+        slot: usize,
+        index: usize,
+    ) -> Result<InFlight, GpuError> {
+        let marching = self.marching(view)?;
+        let gpu = self.gpu;
+        let band_bytes = self.band_bytes;
+        let kernel = self.kernel(Stage::Picture)?;
+        write_params(gpu, kernel, view);
+        let (pipeline, params, target) =
+            kernel.target(gpu, view.width, view.height, 4, band_bytes)?;
+        let staging = target.staging(gpu, slot)?;
+        let plan = FramePlan {
+            marching,
+            prepass: marching.prepass,
+            depth: picture == Picture::Depth,
+        };
+        let timer = gpu.timer(1)?;
+        let start = Instant::now();
+        gpu.checked(GpuError::Runtime, || {
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            write_slots(gpu, target, view, &plan, Output::Picture(picture), true);
+            encode_pass(
+                &mut encoder,
+                pipeline,
+                params,
+                target,
+                &plan,
+                None,
+                true,
+                timer.as_ref().map(|t| (&t.queries, 0)),
+            );
+            encoder.copy_buffer_to_buffer(&target.output, 0, &staging, 0, staging.size());
+            if let Some(t) = &timer {
+                t.resolve(&mut encoder);
+            }
+            gpu.queue.submit([encoder.finish()]);
+        })?;
+        Ok(InFlight {
+            index,
+            width: view.width,
+            height: view.height,
+            picture: super::Mapping::start(staging),
+            times: timer.map(|t| super::Mapping::start(t.readback)),
+            start,
+        })
+    }
+
+    /// The view's marching, once the view is checked against what the kernel was compiled
+    /// for.
+    fn marching(&self, view: &View) -> Result<Marching, GpuError> {
+        view.validate()?;
+        match &self.compiled {
+            Some((lighting, method, program)) => {
+                view.validate_for(program)?;
+                if *lighting != view.lighting || *method != view.settings.method {
+                    return Err(GpuError::CompiledFor {
+                        compiled: (*lighting, *method),
+                        asked: (view.lighting, view.settings.method),
+                    });
+                }
+                Ok(Marching::new(program, view))
+            }
+            None => Ok(Marching::plain(view.settings)),
+        }
+    }
+
+    /// The kernel of `stage`, compiled the first time it is asked for.
+    fn kernel(&mut self, stage: Stage) -> Result<&mut StageKernel, GpuError> {
+        let slot = match stage {
+            Stage::Picture => &mut self.picture,
+            _ => &mut self.records,
+        };
+        if slot.is_none() {
+            let Source::Generated {
+                program,
+                lighting,
+                method,
+            } = &self.source
+            else {
+                return Err(GpuError::Runtime(
+                    "a renderer from WGSL renders full records only".into(),
+                ));
+            };
+            let kernel = kernel::emit_kernel(
+                program,
+                &KernelOptions {
+                    lighting: *lighting,
+                    method: *method,
+                    stage,
+                },
+            )?;
+            *slot = Some(StageKernel::new(
+                self.gpu,
+                naga_source(kernel.module),
+                kernel.scene.uniforms,
+            )?);
+        }
+        Ok(slot.as_mut().expect("compiled above"))
+    }
+}
+
+/// A picture frame submitted and not yet read back.
+struct InFlight {
+    index: usize,
+    width: u32,
+    height: u32,
+    picture: super::Mapping,
+    times: Option<super::Mapping>,
+    start: Instant,
+}
+
+impl InFlight {
+    fn finish(self, gpu: &Gpu) -> Result<GpuPicture, GpuError> {
+        let rgba = self.picture.finish(gpu)?;
+        let wall_ms = self.start.elapsed().as_secs_f64() * 1e3;
+        let ms = match self.times {
+            Some(t) => gpu.pair_ms(&t.finish(gpu)?).iter().sum(),
+            None => wall_ms,
+        };
+        Ok(GpuPicture {
+            width: self.width,
+            height: self.height,
+            rgba,
+            timing: Timing {
+                ms,
+                source: gpu.timing_source(),
+                wall_ms,
+            },
+        })
+    }
+}
+
+fn write_params(gpu: &Gpu, kernel: &StageKernel, view: &View) {
+    if let (Some(u), Some((_, buffer, _))) = (&kernel.uniforms, &kernel.params) {
+        gpu.queue
+            .write_buffer(buffer, 0, &super::param_bytes(u, &view.params));
+    }
+}
+
+/// Fills the uniform slots for a frame of `view`; `clear_depth` resets the depth range.
+fn write_slots(
+    gpu: &Gpu,
+    target: &Target,
+    view: &View,
+    plan: &FramePlan,
+    output: Output,
+    clear_depth: bool,
+) {
+    let (w, h) = target.size;
+    let picture = match output {
+        Output::Picture(p) => p.code(),
+        Output::Records => 0,
+    };
+    let whole = Tile {
+        origin: [0, 0],
+        size: [w, h],
+    };
+    let frame = |tile, pass: Pass| Frame {
+        picture,
+        pass_kind: pass as u32,
+        ..Frame::new(view, &plan.marching, tile)
+    };
+    let mut bytes = vec![0u8; target.slots.size() as usize];
+    let mut put = |slot: usize, f: Frame| {
+        let at = slot * SLOT as usize;
+        bytes[at..at + FRAME_SIZE].copy_from_slice(bytemuck::bytes_of(&f));
+    };
+    put(PREPASS_SLOT, frame(whole, Pass::Prepass));
+    put(DEPTH_SLOT, frame(whole, Pass::Depth));
+    let bands: &[Tile] = match output {
+        Output::Records => &target.bands,
+        Output::Picture(_) => std::slice::from_ref(&whole),
+    };
+    for (i, band) in bands.iter().enumerate() {
+        put(FIRST_BAND_SLOT + i, frame(*band, Pass::Pixels));
+    }
+    gpu.queue.write_buffer(&target.slots, 0, &bytes);
+    if plan.depth && clear_depth {
+        gpu.queue
+            .write_buffer(&target.depth_range, 0, bytemuck::cast_slice(&[u32::MAX, 0]));
+    }
+}
+
+/// One compute pass of a frame: the pre-pass (with `first`), the pixels of band `band` (all
+/// of them for `None`), and the depth pass, between the timestamp pair `query` if given.
+#[allow(clippy::too_many_arguments)]
+fn encode_pass(
+    encoder: &mut wgpu::CommandEncoder,
+    pipeline: &wgpu::ComputePipeline,
+    params: Option<&(u32, wgpu::Buffer, wgpu::BindGroup)>,
+    target: &Target,
+    plan: &FramePlan,
+    band: Option<usize>,
+    first: bool,
+    query: Option<(&wgpu::QuerySet, u32)>,
+) {
+    let timestamp_writes = query.map(|(set, pair)| wgpu::ComputePassTimestampWrites {
+        query_set: set,
+        beginning_of_pass_write_index: Some(2 * pair),
+        end_of_pass_write_index: Some(2 * pair + 1),
+    });
+    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+        label: Some("frame"),
+        timestamp_writes,
+    });
+    pass.set_pipeline(pipeline);
+    if let Some((group, _, bind)) = params {
+        pass.set_bind_group(*group, bind, &[]);
+    }
+    let (w, h) = target.size;
+    let groups = |size: [u32; 2]| {
+        [
+            size[0].div_ceil(WORKGROUP[0]),
+            size[1].div_ceil(WORKGROUP[1]),
+        ]
+    };
+    if plan.prepass && first {
+        pass.set_bind_group(0, &target.groups[PREPASS_SLOT], &[]);
+        let [x, y] = groups(prepass::tiles(w, h));
+        pass.dispatch_workgroups(x, y, 1);
+    }
+    let band_slot = FIRST_BAND_SLOT + band.unwrap_or(0);
+    let size = match band {
+        Some(b) => target.bands[b].size,
+        None => [w, h],
+    };
+    pass.set_bind_group(0, &target.groups[band_slot], &[]);
+    let [x, y] = groups(size);
+    pass.dispatch_workgroups(x, y, 1);
+    if plan.depth {
+        pass.set_bind_group(0, &target.groups[DEPTH_SLOT], &[]);
+        let [x, y] = groups([w, h]);
+        pass.dispatch_workgroups(x, y, 1);
+    }
+}

@@ -1,0 +1,164 @@
+//! The frame path on a real adapter (lavapipe here and in CI): the picture stage against the
+//! records of the same kernel source and against the CPU mirror, every picture kind, a
+//! sequence of frames in flight, bands of records, and back-to-back timing.
+
+use sdf_dsl::prelude::*;
+use sdf_march::{self as march, Method, Picture, Render, View};
+use sdf_runtime::gpu::{Gpu, Output};
+use sdf_tests::conformance::gpu;
+
+fn scene(source: &str) -> (Scene, Program) {
+    let scene = sdf_dsl::parse_scene(source).expect("parses");
+    let program = lower(&scene.shape).expect("lowers");
+    (scene, program)
+}
+
+/// The channels of `a` and `b` (RGB) more than `levels` apart.
+fn differing(a: &[u8], b: &[u8], levels: u8) -> usize {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .filter(|(x, y)| x.abs_diff(**y) > levels)
+        .count()
+}
+
+fn rgb(rgba: &[u8]) -> Vec<u8> {
+    assert!(rgba.chunks_exact(4).all(|p| p[3] == 255), "alpha is 255");
+    rgba.chunks_exact(4)
+        .flat_map(|p| [p[0], p[1], p[2]])
+        .collect()
+}
+
+fn records(gpu: &Gpu, program: &Program, view: &View) -> Render {
+    gpu.render(program, view).expect("renders").render
+}
+
+#[test]
+fn every_picture_is_what_the_records_of_the_same_frame_show() {
+    let Some(gpu) = gpu() else { return };
+    let (s, program) = scene(include_str!("../../examples/csg.sdf"));
+    // A size that is no multiple of the workgroup or the pre-pass's tile.
+    for method in [Method::Sphere, Method::Adaptive] {
+        let mut view = View::of_scene(&s, 101, 67);
+        view.settings.method = method;
+        let full = records(gpu, &program, &view);
+        let mut renderer = gpu
+            .renderer(&program, &view.lighting, method)
+            .expect("compiles");
+        for picture in Picture::ALL {
+            let drawn = renderer.picture(&view, picture).expect("draws");
+            assert_eq!((drawn.width, drawn.height), (101, 67));
+            let want = full.rgb8(picture, view.settings.max_steps);
+            // The GPU rounds in f32 what the host rounds in f64: one level at most.
+            let off = differing(&rgb(&drawn.rgba), &want, 1);
+            assert_eq!(off, 0, "{picture:?} with {}", method.name());
+            assert!(drawn.timing.ms > 0.0 && drawn.timing.wall_ms > 0.0);
+        }
+    }
+}
+
+#[test]
+fn a_sequence_in_flight_draws_each_frame_as_the_cpu_does() {
+    let Some(gpu) = gpu() else { return };
+    let (s, program) = scene(include_str!("../../examples/blend.sdf"));
+    let base = View::of_scene(&s, 96, 72);
+    // The camera orbits: every frame differs from the one before.
+    let views: Vec<View> = (0..5)
+        .map(|i| {
+            let a = i as f32 * 0.4;
+            let mut v = base.clone();
+            let r = (v.camera.position - v.camera.look_at).length();
+            v.camera.position = v.camera.look_at + glam::Vec3::new(a.sin(), 0.3, -a.cos()) * r;
+            v
+        })
+        .collect();
+    let mut renderer = gpu
+        .renderer(&program, &base.lighting, base.settings.method)
+        .expect("compiles");
+    let mut seen = Vec::new();
+    renderer
+        .sequence(&views, Picture::Color, |i, frame| seen.push((i, frame)))
+        .expect("draws the sequence");
+    assert_eq!(
+        seen.iter().map(|(i, _)| *i).collect::<Vec<_>>(),
+        [0, 1, 2, 3, 4]
+    );
+    let mut previous: Option<Vec<u8>> = None;
+    for ((i, frame), view) in seen.iter().zip(&views) {
+        let cpu = march::render::<f32>(&program, view).expect("renders");
+        let got = rgb(&frame.rgba);
+        let off = differing(&got, &cpu.rgb8(Picture::Color, 100), 2);
+        assert!(
+            off * 100 <= got.len(),
+            "frame {i}: {off} channels off the CPU's by more than 2 levels"
+        );
+        if let Some(p) = &previous {
+            assert!(differing(p, &got, 8) > 100, "frame {i} is the frame before");
+        }
+        previous = Some(got);
+    }
+}
+
+#[test]
+fn records_in_bands_are_the_records_of_one_dispatch() {
+    let Some(gpu) = gpu() else { return };
+    let (s, program) = scene(include_str!("../../examples/twisted.sdf"));
+    let view = View::of_scene(&s, 72, 50);
+    let whole = records(gpu, &program, &view);
+    // 16 rows of 48-byte records a band: four bands, the last of two rows.
+    let mut banded = gpu
+        .renderer(&program, &view.lighting, view.settings.method)
+        .expect("compiles")
+        .with_band_bytes(72 * 16 * 48);
+    let bands = banded.render(&view).expect("renders").render;
+    assert_eq!(bands.pixels, whole.pixels);
+    assert_eq!(bands.prepass_evaluations, whole.prepass_evaluations);
+    assert!(whole.prepass_evaluations > 0);
+    // The picture of a banded renderer is unaffected.
+    let drawn = banded.picture(&view, Picture::Steps).expect("draws");
+    assert_eq!(
+        differing(&rgb(&drawn.rgba), &whole.rgb8(Picture::Steps, 100), 1),
+        0
+    );
+}
+
+#[test]
+fn the_pre_pass_on_the_gpu_spends_what_the_cpu_mirror_spends() {
+    let Some(gpu) = gpu() else { return };
+    let (s, program) = scene(include_str!("../../examples/chapter-live.sdf"));
+    let mut view = View::of_scene(&s, 64, 48);
+    let with = records(gpu, &program, &view);
+    let cpu = march::render::<f32>(&program, &view).expect("renders");
+    // The same cones, to within an evaluation a tile (f32 on two machines).
+    let tiles = (8 * 6) as u64;
+    assert!(
+        with.prepass_evaluations.abs_diff(cpu.prepass_evaluations) <= tiles,
+        "{} on the GPU, {} on the CPU",
+        with.prepass_evaluations,
+        cpu.prepass_evaluations
+    );
+    view.settings.prepass = false;
+    let without = records(gpu, &program, &view);
+    assert_eq!(without.prepass_evaluations, 0);
+    assert!(with.evaluations_per_pixel() < 0.8 * without.evaluations_per_pixel());
+}
+
+#[test]
+fn frames_timed_back_to_back_each_have_a_time() {
+    let Some(gpu) = gpu() else { return };
+    let (s, program) = scene("sphere(1.0)");
+    let view = View::of_scene(&s, 64, 48);
+    let mut renderer = gpu
+        .renderer(&program, &view.lighting, view.settings.method)
+        .expect("compiles");
+    for output in [Output::Picture(Picture::Depth), Output::Records] {
+        let times = renderer.time(&view, output, 4).expect("times");
+        assert_eq!(times.gpu_ms.len(), 4);
+        assert!(times.gpu_ms.iter().all(|ms| ms.is_finite() && *ms > 0.0));
+        assert!(times.wall_ms > 0.0 && times.median_ms() > 0.0);
+    }
+    // A view the kernel was not compiled for is refused, not drawn.
+    let mut other = view.clone();
+    other.settings.method = Method::Sphere;
+    assert!(renderer.picture(&other, Picture::Color).is_err());
+}
