@@ -127,7 +127,11 @@ pub fn run(args: Args) -> Result<(), Failure> {
             },
         )
         .map_err(codegen_failure)?;
-        let marching = sdf_runtime::march::Marching::new(&program, &view);
+        // (The fragment stage starts every ray at the camera: no cone pre-pass.)
+        let marching = sdf_runtime::march::Marching {
+            prepass: false,
+            ..sdf_runtime::march::Marching::new(&program, &view)
+        };
         write_atomically(
             page,
             html::page(&name, &fragment, &view, &marching).as_bytes(),

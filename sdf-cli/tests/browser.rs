@@ -89,6 +89,8 @@ fn the_page_draws_what_the_tool_renders() {
             scene,
             "--backend",
             "cpu",
+            // The fragment stage starts every ray at the camera.
+            "--no-prepass",
             "-o",
             png.to_str().unwrap(),
         ],

@@ -333,8 +333,10 @@ mod tests {
             });
             assert_eq!(pixel, wgsl_layout(&m, "Pixel"), "{stage:?}");
             assert_eq!(pixel.1 as usize, PIXEL_SIZE);
-            let start = rust_layout!(TileStart { t, evaluations });
-            assert_eq!(start, wgsl_layout(&m, "TileStart"), "{stage:?}");
+            if stage != Stage::Fragment {
+                let start = rust_layout!(TileStart { t, evaluations });
+                assert_eq!(start, wgsl_layout(&m, "TileStart"), "{stage:?}");
+            }
         }
     }
 

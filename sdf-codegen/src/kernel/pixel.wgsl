@@ -15,7 +15,8 @@ fn render_pixel(px: vec2<u32>) -> Pixel {
     let ro = frame.camera;
     let rd = pixel_ray(px);
     let m = march(ro, rd); //#if sphere
-    let m = march(ro, rd, ray_start(px)); //#if refines
+    let m = march(ro, rd, ray_start(px)); //#if refines !fragment
+    let m = march(ro, rd, 0.0); //#if refines fragment
     var color = vec3<f32>(0.0);
     var n = vec3<f32>(0.0);
     if m.outcome == HIT {

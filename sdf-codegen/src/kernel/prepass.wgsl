@@ -1,6 +1,6 @@
 //! The cone pre-pass: `sdf_march::prepass`, the bound stated there. The compute and picture
-//! stages run it as their own pass (one thread per tile, into `starts`); the fragment and
-//! trace stages march their pixel's tile's cone inline.
+//! stages run it as their own pass (one thread per tile, into `starts`); the trace stage
+//! marches its pixel's tile's cone inline; the fragment stage runs without it.
 struct TileStart {
     t: f32,
     evaluations: u32,

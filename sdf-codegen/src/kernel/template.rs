@@ -207,7 +207,9 @@ pub(super) fn kernel(scene: &SceneWgsl, options: &KernelOptions) -> String {
         Method::Sphere => MARCH_SPHERE,
         Method::Relaxed | Method::Adaptive => MARCH_RELAXED,
     });
-    if options.method.refines() {
+    // The fragment stage runs without the pre-pass: each fragment would march its tile's
+    // whole cone, which costs more than the cone saves it (docs/ACCURACY.md).
+    if options.method.refines() && options.stage != Stage::Fragment {
         files.push(PREPASS);
     }
     if lighting.shading == Shading::Shaded {
@@ -304,7 +306,8 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
             "// Entry points: vs_main (vertex: a full-screen triangle from vertex_index 0..3, no\n\
              //   vertex buffers) and fs_main (fragment: the shaded colour, alpha 1, clamped to\n\
              //   [0, 1] without gamma; render to an rgba8unorm target). Set frame.resolution to the\n\
-             //   target's size; tile_origin, tile_size are unused.\n",
+             //   target's size; tile_origin, tile_size and prepass are unused (every ray starts at\n\
+             //   the camera: no cone pre-pass in one pass).\n",
         ),
         Stage::Compute => write!(
             h,
