@@ -100,7 +100,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
     // On the GPU only the 8-bit picture comes back; the records, for the AOVs.
     let (rgb, backend, records) = match gpu.as_ref() {
         Some(gpu) => (
-            gpu.picture(&program, &sampled, picture)?.into_rgb8(),
+            gpu.picture(&program, &sampled, picture)?.rgb,
             gpu.adapter().to_string(),
             None,
         ),

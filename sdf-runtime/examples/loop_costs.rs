@@ -6,7 +6,8 @@
 //! the loop does (they are not correct marchers), so only their cost per evaluation compares.
 //!
 //! Each variant goes through the record path (a kernel from WGSL renders records only),
-//! with the cone pre-pass but for the one named so.
+//! with the cone pre-pass but for the one named so; three change only the workgroup's shape
+//! (the pre-pass's tiles stay 8 x 8).
 //!
 //! `cargo run --release -p sdf-runtime --example loop_costs [SCENE [WIDTHxHEIGHT]]` (on a
 //! real GPU; see docs/ACCURACY.md, "On the GPU", for an H100's numbers).
@@ -69,10 +70,22 @@ fn main() {
         };
         let adaptive = emit(Method::Adaptive);
         let a = adaptive.source.as_str();
+        let shape = |x: u32, y: u32| {
+            without(
+                a,
+                &[(
+                    "const WORKGROUP_X: u32 = 8u;\nconst WORKGROUP_Y: u32 = 8u;",
+                    &format!("const WORKGROUP_X: u32 = {x}u;\nconst WORKGROUP_Y: u32 = {y}u;"),
+                )],
+            )
+        };
         let variants = [
             ("sphere", emit(Method::Sphere).source, Method::Sphere),
             ("adaptive", a.to_string(), Method::Adaptive),
             ("adaptive, no pre-pass", a.to_string(), Method::Adaptive),
+            ("workgroups 16 x 8", shape(16, 8), Method::Adaptive),
+            ("workgroups 8 x 4", shape(8, 4), Method::Adaptive),
+            ("workgroups 16 x 16", shape(16, 16), Method::Adaptive),
             ("constant omega", without(a, &[omega]), Method::Adaptive),
             ("no overlap test", without(a, &[overlap]), Method::Adaptive),
             ("no refinement", without(a, &[refine]), Method::Adaptive),
@@ -117,10 +130,18 @@ fn main() {
         let mut runs: Vec<Run> = variants
             .iter()
             .map(|(label, wgsl, method)| {
+                let workgroup = match label.strip_prefix("workgroups ") {
+                    Some(shape) => {
+                        let (x, y) = shape.split_once(" x ").expect("a shape");
+                        [x.parse().expect("x"), y.parse().expect("y")]
+                    }
+                    None => [8, 8],
+                };
                 let renderer = gpu
                     .renderer_from_wgsl(wgsl, adaptive.scene.uniforms.clone())
                     .expect("compiles")
-                    .compiled_for(&program, &lighting, *method);
+                    .compiled_for(&program, &lighting, *method)
+                    .with_workgroup(workgroup);
                 let mut view = View::of_scene(&scene, w, h);
                 view.settings.method = *method;
                 view.settings.prepass = !label.ends_with("no pre-pass");

@@ -22,13 +22,6 @@ fn differing(a: &[u8], b: &[u8], levels: u8) -> usize {
         .count()
 }
 
-fn rgb(rgba: &[u8]) -> Vec<u8> {
-    assert!(rgba.chunks_exact(4).all(|p| p[3] == 255), "alpha is 255");
-    rgba.chunks_exact(4)
-        .flat_map(|p| [p[0], p[1], p[2]])
-        .collect()
-}
-
 fn records(gpu: &Gpu, program: &Program, view: &View) -> Render {
     gpu.render(program, view).expect("renders").render
 }
@@ -50,7 +43,7 @@ fn every_picture_is_what_the_records_of_the_same_frame_show() {
             assert_eq!((drawn.width, drawn.height), (101, 67));
             let want = full.rgb8(picture, view.settings.max_steps);
             // The GPU rounds in f32 what the host rounds in f64: one level at most.
-            let off = differing(&rgb(&drawn.rgba), &want, 1);
+            let off = differing(&drawn.rgb, &want, 1);
             assert_eq!(off, 0, "{picture:?} with {}", method.name());
             assert!(drawn.timing.ms > 0.0 && drawn.timing.wall_ms > 0.0);
         }
@@ -86,7 +79,7 @@ fn a_sequence_in_flight_draws_each_frame_as_the_cpu_does() {
     let mut previous: Option<Vec<u8>> = None;
     for ((i, frame), view) in seen.iter().zip(&views) {
         let cpu = march::render::<f32>(&program, view).expect("renders");
-        let got = rgb(&frame.rgba);
+        let got = frame.rgb.clone();
         let off = differing(&got, &cpu.rgb8(Picture::Color, 100), 2);
         assert!(
             off * 100 <= got.len(),
@@ -117,7 +110,7 @@ fn records_in_bands_are_the_records_of_one_dispatch() {
     // The picture of a banded renderer is unaffected.
     let drawn = banded.picture(&view, Picture::Steps).expect("draws");
     assert_eq!(
-        differing(&rgb(&drawn.rgba), &whole.rgb8(Picture::Steps, 100), 1),
+        differing(&drawn.rgb, &whole.rgb8(Picture::Steps, 100), 1),
         0
     );
 }

@@ -414,6 +414,33 @@ impl Gpu {
         self.map(&staging, size)
     }
 
+    /// `buffer` (which must allow `COPY_SRC`) read back through one readback buffer of at
+    /// most `piece` bytes (a multiple of 4), handed to `each` a piece at a time in order.
+    fn read_in_pieces(
+        &self,
+        buffer: &wgpu::Buffer,
+        piece: u64,
+        mut each: impl FnMut(&[u8]),
+    ) -> Result<(), GpuError> {
+        let size = buffer.size();
+        let staging = self.buffer(
+            "readback",
+            piece.min(size),
+            wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        )?;
+        let mut offset = 0;
+        while offset < size {
+            let len = piece.min(size - offset);
+            let mut encoder = self.device.create_command_encoder(&Default::default());
+            encoder.copy_buffer_to_buffer(buffer, offset, &staging, 0, len);
+            self.queue.submit([encoder.finish()]);
+            Mapping::start(staging.clone())
+                .finish_with(self, |bytes| each(&bytes[..len as usize]))?;
+            offset += len;
+        }
+        Ok(())
+    }
+
     /// The first `size` bytes of a `MAP_READ` buffer, once the queue has written them.
     fn map(&self, staging: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, GpuError> {
         let mut bytes = Mapping::start(staging.clone()).finish(self)?;
@@ -514,6 +541,11 @@ impl Mapping {
 
     /// Waits for the bytes, copies them out and unmaps the buffer.
     fn finish(self, gpu: &Gpu) -> Result<Vec<u8>, GpuError> {
+        self.finish_with(gpu, <[u8]>::to_vec)
+    }
+
+    /// Waits for the bytes, hands them to `read` and unmaps the buffer.
+    fn finish_with<T>(self, gpu: &Gpu, read: impl FnOnce(&[u8]) -> T) -> Result<T, GpuError> {
         loop {
             match self.done.try_recv() {
                 Ok(result) => {
@@ -526,13 +558,14 @@ impl Mapping {
                 }
             }
         }
-        let bytes = self
-            .buffer
-            .get_mapped_range(..)
-            .map_err(|e| GpuError::Runtime(e.to_string()))?
-            .to_vec();
+        let value = read(
+            &self
+                .buffer
+                .get_mapped_range(..)
+                .map_err(|e| GpuError::Runtime(e.to_string()))?,
+        );
         self.buffer.unmap();
-        Ok(bytes)
+        Ok(value)
     }
 }
 

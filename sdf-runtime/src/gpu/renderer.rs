@@ -59,26 +59,14 @@ pub struct GpuRender {
     pub timing: Timing,
 }
 
-/// A GPU picture: 8-bit RGBA, rows from the top, alpha 255.
+/// A GPU picture as 8-bit RGB, rows from the top (the kernel writes RGBA with alpha 1; the
+/// alpha is dropped as the picture is read back).
 #[derive(Clone, Debug)]
 pub struct GpuPicture {
     pub width: u32,
     pub height: u32,
-    pub rgba: Vec<u8>,
+    pub rgb: Vec<u8>,
     pub timing: Timing,
-}
-
-impl GpuPicture {
-    /// The picture without its alpha channel, in the same memory.
-    pub fn into_rgb8(self) -> Vec<u8> {
-        let mut bytes = self.rgba;
-        let pixels = bytes.len() / 4;
-        for i in 0..pixels {
-            bytes.copy_within(4 * i..4 * i + 3, 3 * i);
-        }
-        bytes.truncate(3 * pixels);
-        bytes
-    }
 }
 
 /// What a frame writes.
@@ -112,6 +100,8 @@ impl FrameTimes {
 
 /// Frames of a sequence in flight at once: while one is read back, the next is drawn.
 const IN_FLIGHT: usize = 3;
+/// A single picture comes back through a readback buffer of this many bytes.
+const READ_PIECE: u64 = 1 << 20;
 /// Uniform slots are this far apart (wgpu's largest uniform offset alignment).
 const SLOT: u64 = 256;
 /// The most output bytes one band of records writes.
@@ -128,6 +118,8 @@ pub struct Renderer<'g> {
     picture: Option<StageKernel>,
     /// The most output bytes one band of records writes.
     band_bytes: u64,
+    /// The threads of one workgroup, as the kernel declares them.
+    workgroup: [u32; 2],
 }
 
 enum Source {
@@ -207,6 +199,7 @@ impl Gpu {
             records: None,
             picture: None,
             band_bytes: BAND_BYTES,
+            workgroup: WORKGROUP,
         }
         .compiled_for(program, lighting, method))
     }
@@ -228,6 +221,7 @@ impl Gpu {
             records: Some(kernel),
             picture: None,
             band_bytes: BAND_BYTES,
+            workgroup: WORKGROUP,
         })
     }
 }
@@ -407,11 +401,12 @@ impl Target {
     }
 }
 
-/// One frame, ready to encode: what each uniform slot holds.
+/// What a frame's pass dispatches: the pre-pass where `marching` has it, the pixels, and the
+/// depth picture's second pass where `depth`, in workgroups of `workgroup`.
 struct FramePlan {
     marching: Marching,
-    prepass: bool,
     depth: bool,
+    workgroup: [u32; 2],
 }
 
 impl Renderer<'_> {
@@ -430,26 +425,35 @@ impl Renderer<'_> {
         self
     }
 
+    /// Dispatches workgroups of `threads` (x, y), for a kernel from WGSL that declares that
+    /// `@workgroup_size` instead of the generated kernel's 8 x 8 (`examples/loop_costs.rs`
+    /// measures shapes so).
+    #[doc(hidden)]
+    pub fn with_workgroup(mut self, threads: [u32; 2]) -> Self {
+        self.workgroup = threads;
+        self
+    }
+
     /// Every pixel's full record of `view` (its lighting and method must be the ones this
     /// kernel was compiled with), read back and decoded.
     pub fn render(&mut self, view: &View) -> Result<GpuRender, GpuError> {
         let marching = self.marching(view)?;
         let gpu = self.gpu;
         let (w, h) = (view.width, view.height);
-        let band_bytes = self.band_bytes;
+        let (band_bytes, workgroup) = (self.band_bytes, self.workgroup);
         let kernel = self.kernel(Stage::Compute)?;
         write_params(gpu, kernel, view);
         let (pipeline, params, target) = kernel.target(gpu, w, h, PIXEL_SIZE as u64, band_bytes)?;
         let staging = target.staging(gpu, 0)?;
         let plan = FramePlan {
             marching,
-            prepass: marching.prepass,
             depth: false,
+            workgroup,
         };
         let mut pixels = Vec::with_capacity(w as usize * h as usize);
         let (mut ms, mut wall_ms) = (0.0, 0.0);
         let timer = gpu.timer(target.bands.len())?;
-        let starts = match plan.prepass {
+        let starts = match plan.marching.prepass {
             true => Some(gpu.buffer(
                 "tile starts readback",
                 target.starts.size(),
@@ -482,10 +486,10 @@ impl Renderer<'_> {
                 gpu.queue.submit([encoder.finish()]);
             })?;
             let records = gpu.map(&staging, bytes)?;
+            wall_ms += start.elapsed().as_secs_f64() * 1e3;
             pixels.extend(
                 kernel::decode_pixels(&records).map_err(|e| GpuError::Runtime(e.to_string()))?,
             );
-            wall_ms += start.elapsed().as_secs_f64() * 1e3;
             if timer.is_none() {
                 ms = wall_ms;
             }
@@ -520,10 +524,29 @@ impl Renderer<'_> {
     }
 
     /// The 8-bit `picture` of `view`, drawn on the GPU and read back.
+    /// (The picture comes back through a small readback buffer, a piece at a time: a frame
+    /// costs the host no more than the picture itself and one piece.)
     pub fn picture(&mut self, view: &View, picture: Picture) -> Result<GpuPicture, GpuError> {
-        let mut out = None;
-        self.sequence(std::slice::from_ref(view), picture, |_, p| out = Some(p))?;
-        out.ok_or_else(|| GpuError::Runtime("the frame was not read back".into()))
+        if !self.picture_fits(view) {
+            return self.picture_from_records(view, picture);
+        }
+        self.submit_picture(view, picture, None, 0)?
+            .finish(self.gpu)
+    }
+
+    /// A picture larger than one binding, from the records (drawn in bands).
+    fn picture_from_records(
+        &mut self,
+        view: &View,
+        picture: Picture,
+    ) -> Result<GpuPicture, GpuError> {
+        let frame = self.render(view)?;
+        Ok(GpuPicture {
+            width: view.width,
+            height: view.height,
+            rgb: frame.render.rgb8(picture, view.settings.max_steps),
+            timing: frame.timing,
+        })
     }
 
     /// Draws `picture` of each of `views` in turn and hands each to `each` with its index,
@@ -536,23 +559,8 @@ impl Renderer<'_> {
         mut each: impl FnMut(usize, GpuPicture),
     ) -> Result<(), GpuError> {
         if views.iter().any(|v| !self.picture_fits(v)) {
-            // Larger than one binding: through the records, in bands.
             for (i, view) in views.iter().enumerate() {
-                let frame = self.render(view)?;
-                each(
-                    i,
-                    GpuPicture {
-                        width: view.width,
-                        height: view.height,
-                        rgba: frame
-                            .render
-                            .rgb8(picture, view.settings.max_steps)
-                            .chunks_exact(3)
-                            .flat_map(|p| [p[0], p[1], p[2], 255])
-                            .collect(),
-                        timing: frame.timing,
-                    },
-                );
+                each(i, self.picture_from_records(view, picture)?);
             }
             return Ok(());
         }
@@ -564,7 +572,7 @@ impl Renderer<'_> {
                 each(done.index, done.finish(gpu)?);
             }
             let slot = i % IN_FLIGHT;
-            let frame = self.submit_picture(view, picture, slot, i)?;
+            let frame = self.submit_picture(view, picture, Some(slot), i)?;
             pending.push_back(frame);
         }
         while let Some(done) = pending.pop_front() {
@@ -596,15 +604,15 @@ impl Renderer<'_> {
                 view.width, view.height
             )));
         }
-        let band_bytes = self.band_bytes;
+        let (band_bytes, workgroup) = (self.band_bytes, self.workgroup);
         let kernel = self.kernel(stage)?;
         write_params(gpu, kernel, view);
         let (pipeline, params, target) =
             kernel.target(gpu, view.width, view.height, bytes_per_pixel, band_bytes)?;
         let plan = FramePlan {
             marching,
-            prepass: marching.prepass,
             depth,
+            workgroup,
         };
         let bands = target.bands.len();
         let timer = gpu.timer(frames * bands)?;
@@ -659,26 +667,30 @@ impl Renderer<'_> {
         view.width as u64 * view.height as u64 * 4 <= self.gpu.binding_limit()
     }
 
-    /// Encodes and submits one picture frame into readback slot `slot`.
+    /// Encodes and submits one picture frame, copied into readback slot `slot` if given
+    /// (else read from the output in pieces when it is finished).
     fn submit_picture(
         &mut self,
         view: &View,
         picture: Picture,
-        slot: usize,
+        slot: Option<usize>,
         index: usize,
     ) -> Result<InFlight, GpuError> {
         let marching = self.marching(view)?;
         let gpu = self.gpu;
-        let band_bytes = self.band_bytes;
+        let (band_bytes, workgroup) = (self.band_bytes, self.workgroup);
         let kernel = self.kernel(Stage::Picture)?;
         write_params(gpu, kernel, view);
         let (pipeline, params, target) =
             kernel.target(gpu, view.width, view.height, 4, band_bytes)?;
-        let staging = target.staging(gpu, slot)?;
+        let staging = match slot {
+            Some(slot) => Some(target.staging(gpu, slot)?),
+            None => None,
+        };
         let plan = FramePlan {
             marching,
-            prepass: marching.prepass,
             depth: picture == Picture::Depth,
+            workgroup,
         };
         let timer = gpu.timer(1)?;
         let start = Instant::now();
@@ -695,7 +707,9 @@ impl Renderer<'_> {
                 true,
                 timer.as_ref().map(|t| (&t.queries, 0)),
             );
-            encoder.copy_buffer_to_buffer(&target.output, 0, &staging, 0, staging.size());
+            if let Some(staging) = &staging {
+                encoder.copy_buffer_to_buffer(&target.output, 0, staging, 0, staging.size());
+            }
             if let Some(t) = &timer {
                 t.resolve(&mut encoder);
             }
@@ -705,7 +719,10 @@ impl Renderer<'_> {
             index,
             width: view.width,
             height: view.height,
-            picture: super::Mapping::start(staging),
+            picture: match staging {
+                Some(staging) => Readback::Slot(super::Mapping::start(staging)),
+                None => Readback::Pieces(target.output.clone()),
+            },
             times: timer.map(|t| super::Mapping::start(t.readback)),
             start,
         })
@@ -770,14 +787,31 @@ struct InFlight {
     index: usize,
     width: u32,
     height: u32,
-    picture: super::Mapping,
+    picture: Readback,
     times: Option<super::Mapping>,
     start: Instant,
 }
 
+/// How a frame's picture comes back.
+enum Readback {
+    /// Copied whole into a readback buffer of its own, being mapped.
+    Slot(super::Mapping),
+    /// Read from the output buffer a piece at a time, once the frame is done.
+    Pieces(wgpu::Buffer),
+}
+
 impl InFlight {
     fn finish(self, gpu: &Gpu) -> Result<GpuPicture, GpuError> {
-        let rgba = self.picture.finish(gpu)?;
+        let rgb_of = |rgba: &[u8], rgb: &mut Vec<u8>| {
+            rgb.extend(rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]));
+        };
+        let mut rgb = Vec::with_capacity(3 * self.width as usize * self.height as usize);
+        match self.picture {
+            Readback::Slot(mapping) => mapping.finish_with(gpu, |rgba| rgb_of(rgba, &mut rgb))?,
+            Readback::Pieces(output) => {
+                gpu.read_in_pieces(&output, READ_PIECE, |rgba| rgb_of(rgba, &mut rgb))?
+            }
+        }
         let wall_ms = self.start.elapsed().as_secs_f64() * 1e3;
         let ms = match self.times {
             Some(t) => gpu.pair_ms(&t.finish(gpu)?).iter().sum(),
@@ -786,7 +820,7 @@ impl InFlight {
         Ok(GpuPicture {
             width: self.width,
             height: self.height,
-            rgba,
+            rgb,
             timing: Timing {
                 ms,
                 source: gpu.timing_source(),
@@ -876,11 +910,11 @@ fn encode_pass(
     let (w, h) = target.size;
     let groups = |size: [u32; 2]| {
         [
-            size[0].div_ceil(WORKGROUP[0]),
-            size[1].div_ceil(WORKGROUP[1]),
+            size[0].div_ceil(plan.workgroup[0]),
+            size[1].div_ceil(plan.workgroup[1]),
         ]
     };
-    if plan.prepass && first {
+    if plan.marching.prepass && first {
         pass.set_bind_group(0, &target.groups[PREPASS_SLOT], &[]);
         let [x, y] = groups(prepass::tiles(w, h));
         pass.dispatch_workgroups(x, y, 1);
