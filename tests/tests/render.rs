@@ -376,3 +376,54 @@ fn an_overlap_test_decided_by_rounding_is_explained_and_nothing_else_is() {
     assert!(report.overlap_tie >= 1, "{}", report.summary());
     assert!(report.explained_fraction() <= 0.01, "{}", report.summary());
 }
+
+#[test]
+fn an_ill_conditioned_refinement_is_explained_and_nothing_else_is() {
+    // Measured: at pixel (360, 199) of `examples/prisms.sdf` at 400 x 300 the relaxed
+    // method's refinement takes a secant step between two samples that read 5.54e-3 and
+    // 5.31e-3; the f32 mirror lands at a point reading -1.06e-4 and refines twice more, the
+    // f64 reference at one reading -4.3e-5, under the tolerance (7 steps against 5).
+    let source = include_str!("../../examples/prisms.sdf");
+    let scene = sdf_dsl::parse_scene(source).expect("parses");
+    let p = sdf_dsl::lower(&scene.shape).expect("lowers");
+    let mut view = View::of_scene(&scene, 400, 300);
+    view.settings.method = Method::Relaxed;
+    let cpu = march::render::<f32>(&p, &view).expect("renders");
+    let report = cross_check(&p, &view, &cpu, "cpu f32").expect("checks");
+    assert!(report.passed(), "{}", report.summary());
+    assert_eq!(
+        report.category(360, 199),
+        sdf_runtime::check::Category::RefinementTie,
+        "{}",
+        report.summary()
+    );
+    assert!(report.explained_fraction() <= 0.01, "{}", report.summary());
+    // The explanation is specific: with two steps more at every hit, it covers only a few
+    // percent of them (measured: 3% of the hits at 200 x 150).
+    let view = View {
+        width: 200,
+        height: 150,
+        ..view
+    };
+    let mut edited = march::render::<f32>(&p, &view).expect("renders");
+    let mut hits = 0;
+    for px in edited
+        .pixels
+        .iter_mut()
+        .filter(|px| px.ray.outcome == Outcome::Hit)
+    {
+        px.ray.steps += 2;
+        px.evaluations += 2;
+        hits += 1;
+    }
+    let report = cross_check(&p, &view, &edited, "cpu f32, edited").expect("checks");
+    let ties = (0..view.height)
+        .flat_map(|y| (0..view.width).map(move |x| (x, y)))
+        .filter(|&(x, y)| report.category(x, y) == sdf_runtime::check::Category::RefinementTie)
+        .count();
+    assert!(
+        ties * 20 <= hits,
+        "{ties} of {hits} hits explained as refinement ties"
+    );
+    assert!(report.unexplained > 0, "{}", report.summary());
+}

@@ -11,7 +11,10 @@
 //!   itself, since a refinement that ends near ε decides between a hit and a graze), or it
 //!   runs out of steps (the reference's step count is within 2 of the budget), or an
 //!   over-relaxed step's two safe spheres overlap, or fail to, by less than [`OVERLAP_TIE`]
-//!   of the step (a rounding then decides between going on and stepping back). The
+//!   of the step (a rounding then decides between going on and stepping back), or a secant
+//!   step of a refinement is so ill-conditioned that the f32 errors of its two readings move
+//!   it by more than [`REFINE_TIE`] of the refinement's tolerance (a rounding then decides
+//!   where the refinement stops). The
 //!   reference sees only samples, so it tests every forward step longer than the last safe
 //!   radius, a few more than the loop tests (secant and graze steps too).
 //! - **Depth** of a hit must be within the pixel's bound, explained only where the
@@ -51,8 +54,8 @@ use sdf_dsl::eval::{Bounded, Tape, WgslF32};
 use sdf_dsl::program::Program;
 use sdf_march::shade::{self, gradient_estimate};
 use sdf_march::{
-    Marching, NormalMethod, Outcome, Pixel, Render, Sample, Shading, Shadows, Tapes, View,
-    ViewError, constants::NORMAL_STEP, march, pixel_uv, prepass, ray_dir,
+    Marching, NormalMethod, Outcome, Pixel, Render, Sample, Shading, Shadows, TINY, Tapes, View,
+    ViewError, constants, constants::NORMAL_STEP, march, pixel_uv, prepass, ray_dir,
 };
 
 const ULP: f64 = 1.0 / 8_388_608.0; // 2^-23, relative
@@ -63,6 +66,11 @@ const RAY_DIR_ERROR: f64 = 16.0 * ULP;
 /// rounding to be able to decide it: the f32 and f64 marches reach it by slightly different
 /// points (their ω are ratios of differences of distances).
 pub const OVERLAP_TIE: f64 = 1e-3;
+/// How far, in refinement tolerances (`REFINE_TOLERANCE ε`), the f32 reading errors of a
+/// secant step's two samples may move the step before a rounding can decide where the
+/// refinement stops: the step is `-d_b Δt / Δd`, and an error `e` in each reading moves it by
+/// up to `|step| (e_a + e_b) / |Δd|`.
+pub const REFINE_TIE: f64 = 0.25;
 /// The clearances, in hit thresholds, at which a rounding can decide between stopping and
 /// passing.
 const GRAZE_BAND: std::ops::RangeInclusive<f64> = 0.5..=2.0;
@@ -85,6 +93,8 @@ struct Reference {
     /// Some over-relaxed step was within [`OVERLAP_TIE`] of failing or passing its overlap
     /// test.
     overlap_tie: bool,
+    /// Some secant step of a refinement was ill-conditioned ([`REFINE_TIE`]).
+    refinement_tie: bool,
 }
 
 /// Compares `candidate` (a render of `view` of `program` by any backend) with the f64 CPU
@@ -170,6 +180,8 @@ impl PixelCheck<'_, '_> {
             Some(Category::StepBudget)
         } else if reference.overlap_tie {
             Some(Category::OverlapTie)
+        } else if reference.refinement_tie {
+            Some(Category::RefinementTie)
         } else {
             None
         };
@@ -249,6 +261,15 @@ impl PixelCheck<'_, '_> {
         let epsilon = marching.settings.epsilon as f64;
         let scale = marching.step_scale as f64;
         let (mut previous, mut overlap_tie) = (None::<Sample<f64>>, false);
+        let (mut before, mut refinement_tie) = (None::<Sample<f64>>, false);
+        let tolerance = constants::REFINE_TOLERANCE as f64 * epsilon;
+        let error = &mut *self.error;
+        // The f32 reading error at t along the ray, and the field's change over the point's
+        // rounding (the field's slope taken as 1).
+        let mut reading = |t: f64| {
+            let p = ro + rd * t;
+            error.bounded(p.as_vec3()).1 + 2.0 * ULP * p.abs().max_element()
+        };
         self.field.evaluations = 0;
         let field = &mut *self.field;
         let ray = march::<f64>(
@@ -277,6 +298,18 @@ impl PixelCheck<'_, '_> {
                         overlap_tie |= overlap.abs() < OVERLAP_TIE;
                     }
                 }
+                // Was this sample the secant step from the two before it, and ill-conditioned?
+                if let (Some(a), Some(b)) = (before.filter(|_| refines), previous) {
+                    let (dt, dd) = (b.t - a.t, b.d - a.d);
+                    if dt > TINY as f64 && dd < -(TINY as f64) {
+                        let step = -b.d * dt / dd;
+                        if (sample.t - (b.t + step)).abs() <= 1e-9 * (1.0 + sample.t.abs()) {
+                            let wobble = step.abs() * (reading(a.t) + reading(b.t)) / -dd;
+                            refinement_tie |= wobble > REFINE_TIE * tolerance;
+                        }
+                    }
+                }
+                before = previous;
                 previous = Some(sample);
             },
         );
@@ -299,6 +332,7 @@ impl PixelCheck<'_, '_> {
             grazes,
             shading_cost: self.field.evaluations - marched,
             overlap_tie,
+            refinement_tie,
         }
     }
 

@@ -18,6 +18,11 @@ pub enum Category {
     /// 0.1% of the step, so a rounding decides between going on and stepping back, and the
     /// two marches take different samples from there.
     OverlapTie,
+    /// Explained: a refinement's secant step is ill-conditioned (its two samples read nearly
+    /// the same distance), so that the f32 reading errors of those samples move the step by
+    /// more than [`REFINE_TIE`](super::REFINE_TIE) of the refinement's tolerance, and a
+    /// rounding decides where the refinement stops.
+    RefinementTie,
     /// A non-finite value in the candidate's outputs (never explained).
     NonFinite,
     /// A disagreement the reference does not explain.
@@ -29,7 +34,10 @@ impl Category {
     pub fn explained(self) -> bool {
         matches!(
             self,
-            Category::Grazing | Category::StepBudget | Category::OverlapTie
+            Category::Grazing
+                | Category::StepBudget
+                | Category::OverlapTie
+                | Category::RefinementTie
         )
     }
 
@@ -40,6 +48,7 @@ impl Category {
             Category::Grazing => Some([255, 210, 0]),
             Category::StepBudget => Some([0, 140, 255]),
             Category::OverlapTie => Some([255, 120, 0]),
+            Category::RefinementTie => Some([0, 200, 200]),
             Category::NonFinite => Some([255, 0, 255]),
             Category::Unexplained => Some([255, 0, 0]),
         }
@@ -90,6 +99,7 @@ pub struct Report {
     pub grazing: u64,
     pub step_budget: u64,
     pub overlap_tie: u64,
+    pub refinement_tie: u64,
     /// Pixels neither agreeing nor explained (non-finite ones included).
     pub unexplained: u64,
     pub non_finite: u64,
@@ -117,6 +127,7 @@ impl Report {
         let count = |c: Category| verdicts.iter().filter(|v| v.0 == c).count() as u64;
         let (grazing, step_budget) = (count(Category::Grazing), count(Category::StepBudget));
         let overlap_tie = count(Category::OverlapTie);
+        let refinement_tie = count(Category::RefinementTie);
         let non_finite = count(Category::NonFinite);
         let mut unexplained: Vec<Mismatch> = Vec::new();
         let mut explained: Vec<Mismatch> = Vec::new();
@@ -147,10 +158,11 @@ impl Report {
         Report {
             pixels: verdicts.len() as u64,
             agree: count(Category::Agree),
-            explained: grazing + step_budget + overlap_tie,
+            explained: grazing + step_budget + overlap_tie + refinement_tie,
             grazing,
             step_budget,
             overlap_tie,
+            refinement_tie,
             unexplained: count(Category::Unexplained) + non_finite,
             non_finite,
             faults,
@@ -191,7 +203,7 @@ impl Report {
     pub fn summary(&self) -> String {
         let pct = |n: u64| 100.0 * n as f64 / self.pixels.max(1) as f64;
         let mut s = format!(
-            "{} pixels: {} agree, {} explained ({:.2}%: {} grazing, {} near the step budget, {} at an overlap test's tie), {} unexplained ({} non-finite); largest relative depth error {:.2e}\n",
+            "{} pixels: {} agree, {} explained ({:.2}%: {} grazing, {} near the step budget, {} at an overlap test's tie, {} at an ill-conditioned refinement), {} unexplained ({} non-finite); largest relative depth error {:.2e}\n",
             self.pixels,
             self.agree,
             self.explained,
@@ -199,6 +211,7 @@ impl Report {
             self.grazing,
             self.step_budget,
             self.overlap_tie,
+            self.refinement_tie,
             self.unexplained,
             self.non_finite,
             self.max_depth_rel_err
@@ -210,8 +223,8 @@ impl Report {
     }
 
     /// The difference image as 8-bit RGB: agreeing pixels show the render dimmed to a third,
-    /// grazing ones yellow, near-budget ones blue, overlap ties orange, non-finite magenta,
-    /// unexplained red.
+    /// grazing ones yellow, near-budget ones blue, overlap ties orange, refinement ties cyan,
+    /// non-finite magenta, unexplained red.
     pub fn diff_image(&self, render: &Render<f32>) -> Vec<u8> {
         let base = render.rgb8(Default::default(), 1);
         base.chunks_exact(3)
