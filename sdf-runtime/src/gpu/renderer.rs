@@ -401,12 +401,22 @@ impl Target {
     }
 }
 
-/// What a frame's pass dispatches: the pre-pass where `marching` has it, the pixels, and the
-/// depth picture's second pass where `depth`, in workgroups of `workgroup`.
-struct FramePlan {
+/// A frame ready to encode: the kernel's pipeline and parameter group, the resources of
+/// the view's size, and what the pass dispatches: the pre-pass where `marching` has it, the
+/// pixels, and the depth picture's second pass, in workgroups of `workgroup`.
+struct Prepared<'k> {
+    pipeline: &'k wgpu::ComputePipeline,
+    params: Option<&'k (u32, wgpu::Buffer, wgpu::BindGroup)>,
+    target: &'k mut Target,
     marching: Marching,
-    depth: bool,
+    output: Output,
     workgroup: [u32; 2],
+}
+
+impl Prepared<'_> {
+    fn depth(&self) -> bool {
+        self.output == Output::Picture(Picture::Depth)
+    }
 }
 
 impl Renderer<'_> {
@@ -437,51 +447,41 @@ impl Renderer<'_> {
     /// Every pixel's full record of `view` (its lighting and method must be the ones this
     /// kernel was compiled with), read back and decoded.
     pub fn render(&mut self, view: &View) -> Result<GpuRender, GpuError> {
-        let marching = self.marching(view)?;
         let gpu = self.gpu;
         let (w, h) = (view.width, view.height);
-        let (band_bytes, workgroup) = (self.band_bytes, self.workgroup);
-        let kernel = self.kernel(Stage::Compute)?;
-        write_params(gpu, kernel, view);
-        let (pipeline, params, target) = kernel.target(gpu, w, h, PIXEL_SIZE as u64, band_bytes)?;
-        let staging = target.staging(gpu, 0)?;
-        let plan = FramePlan {
-            marching,
-            depth: false,
-            workgroup,
-        };
+        let frame = self.prepare(view, Output::Records)?;
+        let staging = frame.target.staging(gpu, 0)?;
         let mut pixels = Vec::with_capacity(w as usize * h as usize);
         let (mut ms, mut wall_ms) = (0.0, 0.0);
-        let timer = gpu.timer(target.bands.len())?;
-        let starts = match plan.marching.prepass {
+        let timer = gpu.timer(frame.target.bands.len())?;
+        let starts = match frame.marching.prepass {
             true => Some(gpu.buffer(
                 "tile starts readback",
-                target.starts.size(),
+                frame.target.starts.size(),
                 wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             )?),
             false => None,
         };
-        for b in 0..target.bands.len() {
+        for b in 0..frame.target.bands.len() {
             let start = Instant::now();
-            let band = target.bands[b];
+            let band = frame.target.bands[b];
             let bytes = band.size[0] as u64 * band.size[1] as u64 * PIXEL_SIZE as u64;
             let first = b == 0;
             gpu.checked(GpuError::Runtime, || {
                 let mut encoder = gpu.device.create_command_encoder(&Default::default());
-                write_slots(gpu, target, view, &plan, Output::Records, first);
+                write_slots(gpu, &frame, view);
                 encode_pass(
                     &mut encoder,
-                    pipeline,
-                    params,
-                    target,
-                    &plan,
+                    &frame,
                     Some(b),
                     first,
                     timer.as_ref().map(|t| (&t.queries, b as u32)),
                 );
-                encoder.copy_buffer_to_buffer(&target.output, 0, &staging, 0, bytes);
+                let output = &frame.target.output;
+                encoder.copy_buffer_to_buffer(output, 0, &staging, 0, bytes);
                 if let Some(starts) = starts.as_ref().filter(|_| first) {
-                    encoder.copy_buffer_to_buffer(&target.starts, 0, starts, 0, starts.size());
+                    let from = &frame.target.starts;
+                    encoder.copy_buffer_to_buffer(from, 0, starts, 0, starts.size());
                 }
                 gpu.queue.submit([encoder.finish()]);
             })?;
@@ -589,13 +589,8 @@ impl Renderer<'_> {
         output: Output,
         frames: usize,
     ) -> Result<FrameTimes, GpuError> {
-        let marching = self.marching(view)?;
         let gpu = self.gpu;
         let frames = frames.max(1);
-        let (stage, bytes_per_pixel, depth) = match output {
-            Output::Records => (Stage::Compute, PIXEL_SIZE as u64, false),
-            Output::Picture(p) => (Stage::Picture, 4, p == Picture::Depth),
-        };
         if let Output::Picture(_) = output
             && !self.picture_fits(view)
         {
@@ -604,17 +599,11 @@ impl Renderer<'_> {
                 view.width, view.height
             )));
         }
-        let (band_bytes, workgroup) = (self.band_bytes, self.workgroup);
-        let kernel = self.kernel(stage)?;
-        write_params(gpu, kernel, view);
-        let (pipeline, params, target) =
-            kernel.target(gpu, view.width, view.height, bytes_per_pixel, band_bytes)?;
-        let plan = FramePlan {
-            marching,
-            depth,
-            workgroup,
+        let frame = self.prepare(view, output)?;
+        let bands = match output {
+            Output::Records => frame.target.bands.len(),
+            Output::Picture(_) => 1,
         };
-        let bands = target.bands.len();
         let timer = gpu.timer(frames * bands)?;
         let mut start = Instant::now();
         for k in 0..2 * frames {
@@ -624,23 +613,14 @@ impl Renderer<'_> {
             }
             gpu.checked(GpuError::Runtime, || {
                 let mut encoder = gpu.device.create_command_encoder(&Default::default());
-                write_slots(gpu, target, view, &plan, output, true);
+                write_slots(gpu, &frame, view);
                 for b in 0..bands {
                     let query = (k >= frames)
                         .then_some(())
                         .and(timer.as_ref())
                         .map(|t| (&t.queries, ((k - frames) * bands + b) as u32));
                     let band = (output == Output::Records).then_some(b);
-                    encode_pass(
-                        &mut encoder,
-                        pipeline,
-                        params,
-                        target,
-                        &plan,
-                        band,
-                        b == 0,
-                        query,
-                    );
+                    encode_pass(&mut encoder, &frame, band, b == 0, query);
                 }
                 gpu.queue.submit([encoder.finish()]);
             })?;
@@ -676,39 +656,27 @@ impl Renderer<'_> {
         slot: Option<usize>,
         index: usize,
     ) -> Result<InFlight, GpuError> {
-        let marching = self.marching(view)?;
         let gpu = self.gpu;
-        let (band_bytes, workgroup) = (self.band_bytes, self.workgroup);
-        let kernel = self.kernel(Stage::Picture)?;
-        write_params(gpu, kernel, view);
-        let (pipeline, params, target) =
-            kernel.target(gpu, view.width, view.height, 4, band_bytes)?;
+        let frame = self.prepare(view, Output::Picture(picture))?;
         let staging = match slot {
-            Some(slot) => Some(target.staging(gpu, slot)?),
+            Some(slot) => Some(frame.target.staging(gpu, slot)?),
             None => None,
-        };
-        let plan = FramePlan {
-            marching,
-            depth: picture == Picture::Depth,
-            workgroup,
         };
         let timer = gpu.timer(1)?;
         let start = Instant::now();
         gpu.checked(GpuError::Runtime, || {
             let mut encoder = gpu.device.create_command_encoder(&Default::default());
-            write_slots(gpu, target, view, &plan, Output::Picture(picture), true);
+            write_slots(gpu, &frame, view);
             encode_pass(
                 &mut encoder,
-                pipeline,
-                params,
-                target,
-                &plan,
+                &frame,
                 None,
                 true,
                 timer.as_ref().map(|t| (&t.queries, 0)),
             );
             if let Some(staging) = &staging {
-                encoder.copy_buffer_to_buffer(&target.output, 0, staging, 0, staging.size());
+                let output = &frame.target.output;
+                encoder.copy_buffer_to_buffer(output, 0, staging, 0, staging.size());
             }
             if let Some(t) = &timer {
                 t.resolve(&mut encoder);
@@ -721,10 +689,33 @@ impl Renderer<'_> {
             height: view.height,
             picture: match staging {
                 Some(staging) => Readback::Slot(super::Mapping::start(staging)),
-                None => Readback::Pieces(target.output.clone()),
+                None => Readback::Pieces(frame.target.output.clone()),
             },
             times: timer.map(|t| super::Mapping::start(t.readback)),
             start,
+        })
+    }
+
+    /// Checks `view`, compiles the stage `output` needs if it is the first frame of it, keeps
+    /// the resources of the view's size, and writes the view's parameters.
+    fn prepare(&mut self, view: &View, output: Output) -> Result<Prepared<'_>, GpuError> {
+        let marching = self.marching(view)?;
+        let (gpu, band_bytes, workgroup) = (self.gpu, self.band_bytes, self.workgroup);
+        let (stage, bytes_per_pixel) = match output {
+            Output::Records => (Stage::Compute, PIXEL_SIZE as u64),
+            Output::Picture(_) => (Stage::Picture, 4),
+        };
+        let kernel = self.kernel(stage)?;
+        write_params(gpu, kernel, view);
+        let (pipeline, params, target) =
+            kernel.target(gpu, view.width, view.height, bytes_per_pixel, band_bytes)?;
+        Ok(Prepared {
+            pipeline,
+            params,
+            target,
+            marching,
+            output,
+            workgroup,
         })
     }
 
@@ -837,17 +828,12 @@ fn write_params(gpu: &Gpu, kernel: &StageKernel, view: &View) {
     }
 }
 
-/// Fills the uniform slots for a frame of `view`; `clear_depth` resets the depth range.
-fn write_slots(
-    gpu: &Gpu,
-    target: &Target,
-    view: &View,
-    plan: &FramePlan,
-    output: Output,
-    clear_depth: bool,
-) {
+/// Fills the uniform slots for a frame of `view`, and resets the depth range for a depth
+/// picture.
+fn write_slots(gpu: &Gpu, frame: &Prepared, view: &View) {
+    let target = &frame.target;
     let (w, h) = target.size;
-    let picture = match output {
+    let picture = match frame.output {
         Output::Picture(p) => p.code(),
         Output::Records => 0,
     };
@@ -855,27 +841,27 @@ fn write_slots(
         origin: [0, 0],
         size: [w, h],
     };
-    let frame = |tile, pass: Pass| Frame {
+    let slot = |tile, pass: Pass| Frame {
         picture,
         pass_kind: pass as u32,
-        ..Frame::new(view, &plan.marching, tile)
+        ..Frame::new(view, &frame.marching, tile)
     };
     let mut bytes = vec![0u8; target.slots.size() as usize];
-    let mut put = |slot: usize, f: Frame| {
-        let at = slot * SLOT as usize;
+    let mut put = |at: usize, f: Frame| {
+        let at = at * SLOT as usize;
         bytes[at..at + FRAME_SIZE].copy_from_slice(bytemuck::bytes_of(&f));
     };
-    put(PREPASS_SLOT, frame(whole, Pass::Prepass));
-    put(DEPTH_SLOT, frame(whole, Pass::Depth));
-    let bands: &[Tile] = match output {
+    put(PREPASS_SLOT, slot(whole, Pass::Prepass));
+    put(DEPTH_SLOT, slot(whole, Pass::Depth));
+    let bands: &[Tile] = match frame.output {
         Output::Records => &target.bands,
         Output::Picture(_) => std::slice::from_ref(&whole),
     };
     for (i, band) in bands.iter().enumerate() {
-        put(FIRST_BAND_SLOT + i, frame(*band, Pass::Pixels));
+        put(FIRST_BAND_SLOT + i, slot(*band, Pass::Pixels));
     }
     gpu.queue.write_buffer(&target.slots, 0, &bytes);
-    if plan.depth && clear_depth {
+    if frame.depth() {
         gpu.queue
             .write_buffer(&target.depth_range, 0, bytemuck::cast_slice(&[u32::MAX, 0]));
     }
@@ -883,17 +869,14 @@ fn write_slots(
 
 /// One compute pass of a frame: the pre-pass (with `first`), the pixels of band `band` (all
 /// of them for `None`), and the depth pass, between the timestamp pair `query` if given.
-#[allow(clippy::too_many_arguments)]
 fn encode_pass(
     encoder: &mut wgpu::CommandEncoder,
-    pipeline: &wgpu::ComputePipeline,
-    params: Option<&(u32, wgpu::Buffer, wgpu::BindGroup)>,
-    target: &Target,
-    plan: &FramePlan,
+    frame: &Prepared,
     band: Option<usize>,
     first: bool,
     query: Option<(&wgpu::QuerySet, u32)>,
 ) {
+    let target = &frame.target;
     let timestamp_writes = query.map(|(set, pair)| wgpu::ComputePassTimestampWrites {
         query_set: set,
         beginning_of_pass_write_index: Some(2 * pair),
@@ -903,18 +886,18 @@ fn encode_pass(
         label: Some("frame"),
         timestamp_writes,
     });
-    pass.set_pipeline(pipeline);
-    if let Some((group, _, bind)) = params {
+    pass.set_pipeline(frame.pipeline);
+    if let Some((group, _, bind)) = frame.params {
         pass.set_bind_group(*group, bind, &[]);
     }
     let (w, h) = target.size;
     let groups = |size: [u32; 2]| {
         [
-            size[0].div_ceil(plan.workgroup[0]),
-            size[1].div_ceil(plan.workgroup[1]),
+            size[0].div_ceil(frame.workgroup[0]),
+            size[1].div_ceil(frame.workgroup[1]),
         ]
     };
-    if plan.marching.prepass && first {
+    if frame.marching.prepass && first {
         pass.set_bind_group(0, &target.groups[PREPASS_SLOT], &[]);
         let [x, y] = groups(prepass::tiles(w, h));
         pass.dispatch_workgroups(x, y, 1);
@@ -927,7 +910,7 @@ fn encode_pass(
     pass.set_bind_group(0, &target.groups[band_slot], &[]);
     let [x, y] = groups(size);
     pass.dispatch_workgroups(x, y, 1);
-    if plan.depth {
+    if frame.depth() {
         pass.set_bind_group(0, &target.groups[DEPTH_SLOT], &[]);
         let [x, y] = groups([w, h]);
         pass.dispatch_workgroups(x, y, 1);
