@@ -5,6 +5,7 @@
 //! reported by the next call. The adapter is chosen by [`AdapterChoice`] (by default from
 //! `WGPU_ADAPTER_NAME` and `WGPU_BACKEND`), and named in [`Gpu::adapter`].
 
+mod frame;
 mod renderer;
 mod sampler;
 mod trace;

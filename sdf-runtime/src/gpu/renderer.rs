@@ -14,13 +14,11 @@
 use std::time::Instant;
 
 use sdf_codegen::UniformLayout;
-use sdf_codegen::kernel::{
-    self, FRAME_SIZE, Frame, KernelOptions, PIXEL_SIZE, Pass, Stage, TILE_START_SIZE, Tile,
-    TileStart, WORKGROUP,
-};
+use sdf_codegen::kernel::{self, KernelOptions, PIXEL_SIZE, Stage, TileStart, WORKGROUP};
 use sdf_dsl::Program;
-use sdf_march::{Lighting, Marching, Method, Picture, Render, View, prepass};
+use sdf_march::{Lighting, Marching, Method, Picture, Render, View};
 
+use super::frame::{Prepared, StageKernel, encode_pass, write_params, write_slots};
 use super::{Gpu, GpuError, naga_source};
 
 /// Where a GPU time comes from.
@@ -102,8 +100,6 @@ impl FrameTimes {
 const IN_FLIGHT: usize = 3;
 /// A single picture comes back through a readback buffer of this many bytes.
 const READ_PIECE: u64 = 1 << 20;
-/// Uniform slots are this far apart (wgpu's largest uniform offset alignment).
-const SLOT: u64 = 256;
 /// The most output bytes one band of records writes.
 const BAND_BYTES: u64 = 256 << 20;
 
@@ -131,34 +127,6 @@ enum Source {
     /// A records kernel from elsewhere, compiled when the renderer was made.
     Wgsl,
 }
-
-/// One stage's pipeline, the layout it shares with every kernel, and its resources for the
-/// last image size.
-struct StageKernel {
-    pipeline: wgpu::ComputePipeline,
-    frame_layout: wgpu::BindGroupLayout,
-    params: Option<(u32, wgpu::Buffer, wgpu::BindGroup)>,
-    uniforms: Option<UniformLayout>,
-    target: Option<Target>,
-}
-
-/// The resources of one image size: uniform slots (the pre-pass, the depth pass, then one
-/// per band), the output, the tile starts, the depth range, and a bind group per slot.
-struct Target {
-    size: (u32, u32),
-    bands: Vec<Tile>,
-    slots: wgpu::Buffer,
-    output: wgpu::Buffer,
-    starts: wgpu::Buffer,
-    depth_range: wgpu::Buffer,
-    groups: Vec<wgpu::BindGroup>,
-    /// Readback buffers for the output, made when first needed.
-    staging: Vec<wgpu::Buffer>,
-}
-
-const PREPASS_SLOT: usize = 0;
-const DEPTH_SLOT: usize = 1;
-const FIRST_BAND_SLOT: usize = 2;
 
 impl Gpu {
     /// Renders `view` of `program` on this GPU: every pixel's full record.
@@ -223,199 +191,6 @@ impl Gpu {
             band_bytes: BAND_BYTES,
             workgroup: WORKGROUP,
         })
-    }
-}
-
-impl StageKernel {
-    fn new(
-        gpu: &Gpu,
-        source: wgpu::ShaderSource<'_>,
-        uniforms: Option<UniformLayout>,
-    ) -> Result<StageKernel, GpuError> {
-        let frame_layout = gpu.frame_layout()?;
-        let params_layout = match &uniforms {
-            Some(_) => Some(gpu.params_layout()?),
-            None => None,
-        };
-        let mut layouts: Vec<Option<&wgpu::BindGroupLayout>> = vec![Some(&frame_layout)];
-        if let (Some(u), Some(layout)) = (&uniforms, &params_layout) {
-            layouts.resize(u.group as usize + 1, None);
-            layouts[u.group as usize] = Some(layout);
-        }
-        let pipeline = gpu.pipeline("raymarch", source, Some(&layouts))?;
-        let params = match (&uniforms, params_layout) {
-            (Some(u), Some(layout)) => {
-                let buffer = gpu.buffer(
-                    "parameters",
-                    u.size as u64,
-                    wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                )?;
-                let group = gpu.checked(GpuError::Runtime, || {
-                    gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                        label: Some("parameters"),
-                        layout: &layout,
-                        entries: &[wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: buffer.as_entire_binding(),
-                        }],
-                    })
-                })?;
-                Some((u.group, buffer, group))
-            }
-            _ => None,
-        };
-        Ok(StageKernel {
-            pipeline,
-            frame_layout,
-            params,
-            uniforms,
-            target: None,
-        })
-    }
-
-    /// The pipeline, the parameter group and the resources for a `width` x `height` image
-    /// writing `bytes_per_pixel` per pixel, kept while the size stays.
-    #[allow(clippy::type_complexity)]
-    fn target(
-        &mut self,
-        gpu: &Gpu,
-        width: u32,
-        height: u32,
-        bytes_per_pixel: u64,
-        band_bytes: u64,
-    ) -> Result<
-        (
-            &wgpu::ComputePipeline,
-            Option<&(u32, wgpu::Buffer, wgpu::BindGroup)>,
-            &mut Target,
-        ),
-        GpuError,
-    > {
-        if self.target.as_ref().map(|t| t.size) != Some((width, height)) {
-            self.target = None;
-            self.target = Some(Target::new(
-                gpu,
-                &self.frame_layout,
-                (width, height),
-                bytes_per_pixel,
-                band_bytes,
-            )?);
-        }
-        let target = self.target.as_mut().expect("made above");
-        Ok((&self.pipeline, self.params.as_ref(), target))
-    }
-}
-
-impl Target {
-    fn new(
-        gpu: &Gpu,
-        layout: &wgpu::BindGroupLayout,
-        (width, height): (u32, u32),
-        bytes_per_pixel: u64,
-        band_bytes: u64,
-    ) -> Result<Target, GpuError> {
-        let row = width as u64 * bytes_per_pixel;
-        let fit = gpu.binding_limit().min(band_bytes) / row;
-        let rows = if fit >= height as u64 {
-            height
-        } else {
-            (fit as u32 / WORKGROUP[1] * WORKGROUP[1]).max(1)
-        };
-        let bands: Vec<Tile> = (0..height)
-            .step_by(rows as usize)
-            .map(|y| Tile {
-                origin: [0, y],
-                size: [width, rows.min(height - y)],
-            })
-            .collect();
-        let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC;
-        let slots = gpu.buffer(
-            "frames",
-            SLOT * (FIRST_BAND_SLOT + bands.len()) as u64,
-            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        )?;
-        let output = gpu.buffer("output", rows as u64 * row, storage)?;
-        let [across, down] = prepass::tiles(width, height);
-        let starts = gpu.buffer(
-            "tile starts",
-            (across * down) as u64 * TILE_START_SIZE as u64,
-            storage,
-        )?;
-        let depth_range = gpu.buffer(
-            "depth range",
-            8,
-            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-        )?;
-        let groups = (0..FIRST_BAND_SLOT + bands.len())
-            .map(|slot| {
-                gpu.checked(GpuError::Runtime, || {
-                    let entries = [
-                        wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                            buffer: &slots,
-                            offset: slot as u64 * SLOT,
-                            size: wgpu::BufferSize::new(FRAME_SIZE as u64),
-                        }),
-                        output.as_entire_binding(),
-                        starts.as_entire_binding(),
-                        depth_range.as_entire_binding(),
-                    ];
-                    let entries: Vec<_> = entries
-                        .into_iter()
-                        .enumerate()
-                        .map(|(i, resource)| wgpu::BindGroupEntry {
-                            binding: i as u32,
-                            resource,
-                        })
-                        .collect();
-                    gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                        label: Some("frame"),
-                        layout,
-                        entries: &entries,
-                    })
-                })
-            })
-            .collect::<Result<_, _>>()?;
-        Ok(Target {
-            size: (width, height),
-            bands,
-            slots,
-            output,
-            starts,
-            depth_range,
-            groups,
-            staging: Vec::new(),
-        })
-    }
-
-    /// Readback buffer `i` of the size of the output.
-    fn staging(&mut self, gpu: &Gpu, i: usize) -> Result<wgpu::Buffer, GpuError> {
-        while self.staging.len() <= i {
-            let buffer = gpu.buffer(
-                "readback",
-                self.output.size(),
-                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            )?;
-            self.staging.push(buffer);
-        }
-        Ok(self.staging[i].clone())
-    }
-}
-
-/// A frame ready to encode: the kernel's pipeline and parameter group, the resources of
-/// the view's size, and what the pass dispatches: the pre-pass where `marching` has it, the
-/// pixels, and the depth picture's second pass, in workgroups of `workgroup`.
-struct Prepared<'k> {
-    pipeline: &'k wgpu::ComputePipeline,
-    params: Option<&'k (u32, wgpu::Buffer, wgpu::BindGroup)>,
-    target: &'k mut Target,
-    marching: Marching,
-    output: Output,
-    workgroup: [u32; 2],
-}
-
-impl Prepared<'_> {
-    fn depth(&self) -> bool {
-        self.output == Output::Picture(Picture::Depth)
     }
 }
 
@@ -818,101 +593,5 @@ impl InFlight {
                 wall_ms,
             },
         })
-    }
-}
-
-fn write_params(gpu: &Gpu, kernel: &StageKernel, view: &View) {
-    if let (Some(u), Some((_, buffer, _))) = (&kernel.uniforms, &kernel.params) {
-        gpu.queue
-            .write_buffer(buffer, 0, &super::param_bytes(u, &view.params));
-    }
-}
-
-/// Fills the uniform slots for a frame of `view`, and resets the depth range for a depth
-/// picture.
-fn write_slots(gpu: &Gpu, frame: &Prepared, view: &View) {
-    let target = &frame.target;
-    let (w, h) = target.size;
-    let picture = match frame.output {
-        Output::Picture(p) => p.code(),
-        Output::Records => 0,
-    };
-    let whole = Tile {
-        origin: [0, 0],
-        size: [w, h],
-    };
-    let slot = |tile, pass: Pass| Frame {
-        picture,
-        pass_kind: pass as u32,
-        ..Frame::new(view, &frame.marching, tile)
-    };
-    let mut bytes = vec![0u8; target.slots.size() as usize];
-    let mut put = |at: usize, f: Frame| {
-        let at = at * SLOT as usize;
-        bytes[at..at + FRAME_SIZE].copy_from_slice(bytemuck::bytes_of(&f));
-    };
-    put(PREPASS_SLOT, slot(whole, Pass::Prepass));
-    put(DEPTH_SLOT, slot(whole, Pass::Depth));
-    let bands: &[Tile] = match frame.output {
-        Output::Records => &target.bands,
-        Output::Picture(_) => std::slice::from_ref(&whole),
-    };
-    for (i, band) in bands.iter().enumerate() {
-        put(FIRST_BAND_SLOT + i, slot(*band, Pass::Pixels));
-    }
-    gpu.queue.write_buffer(&target.slots, 0, &bytes);
-    if frame.depth() {
-        gpu.queue
-            .write_buffer(&target.depth_range, 0, bytemuck::cast_slice(&[u32::MAX, 0]));
-    }
-}
-
-/// One compute pass of a frame: the pre-pass (with `first`), the pixels of band `band` (all
-/// of them for `None`), and the depth pass, between the timestamp pair `query` if given.
-fn encode_pass(
-    encoder: &mut wgpu::CommandEncoder,
-    frame: &Prepared,
-    band: Option<usize>,
-    first: bool,
-    query: Option<(&wgpu::QuerySet, u32)>,
-) {
-    let target = &frame.target;
-    let timestamp_writes = query.map(|(set, pair)| wgpu::ComputePassTimestampWrites {
-        query_set: set,
-        beginning_of_pass_write_index: Some(2 * pair),
-        end_of_pass_write_index: Some(2 * pair + 1),
-    });
-    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-        label: Some("frame"),
-        timestamp_writes,
-    });
-    pass.set_pipeline(frame.pipeline);
-    if let Some((group, _, bind)) = frame.params {
-        pass.set_bind_group(*group, bind, &[]);
-    }
-    let (w, h) = target.size;
-    let groups = |size: [u32; 2]| {
-        [
-            size[0].div_ceil(frame.workgroup[0]),
-            size[1].div_ceil(frame.workgroup[1]),
-        ]
-    };
-    if frame.marching.prepass && first {
-        pass.set_bind_group(0, &target.groups[PREPASS_SLOT], &[]);
-        let [x, y] = groups(prepass::tiles(w, h));
-        pass.dispatch_workgroups(x, y, 1);
-    }
-    let band_slot = FIRST_BAND_SLOT + band.unwrap_or(0);
-    let size = match band {
-        Some(b) => target.bands[b].size,
-        None => [w, h],
-    };
-    pass.set_bind_group(0, &target.groups[band_slot], &[]);
-    let [x, y] = groups(size);
-    pass.dispatch_workgroups(x, y, 1);
-    if frame.depth() {
-        pass.set_bind_group(0, &target.groups[DEPTH_SLOT], &[]);
-        let [x, y] = groups([w, h]);
-        pass.dispatch_workgroups(x, y, 1);
     }
 }
