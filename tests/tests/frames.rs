@@ -85,6 +85,11 @@ fn a_sequence_in_flight_draws_each_frame_as_the_cpu_does() {
             off * 100 <= got.len(),
             "frame {i}: {off} channels off the CPU's by more than 2 levels"
         );
+        // Each frame has its own time, from its slot's queries.
+        assert!(
+            frame.timing.ms > 0.0 && frame.timing.ms.is_finite(),
+            "frame {i}"
+        );
         if let Some(p) = &previous {
             assert!(differing(p, &got, 8) > 100, "frame {i} is the frame before");
         }
@@ -144,7 +149,8 @@ fn frames_timed_back_to_back_each_have_a_time() {
     let mut renderer = gpu
         .renderer(&program, &view.lighting, view.settings.method)
         .expect("compiles");
-    for output in [Output::Picture(Picture::Depth), Output::Records] {
+    // Twice each: the second block reuses the first one's queries.
+    for output in [Output::Picture(Picture::Depth), Output::Records].repeat(2) {
         let times = renderer.time(&view, output, 4).expect("times");
         assert_eq!(times.gpu_ms.len(), 4);
         assert!(times.gpu_ms.iter().all(|ms| ms.is_finite() && *ms > 0.0));

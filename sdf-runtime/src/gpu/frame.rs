@@ -7,7 +7,7 @@ use sdf_codegen::kernel::{FRAME_SIZE, Frame, Pass, TILE_START_SIZE, Tile, WORKGR
 use sdf_march::{Marching, Picture, View, prepass};
 
 use super::renderer::Output;
-use super::{Gpu, GpuError};
+use super::{Gpu, GpuError, Timer};
 
 /// Uniform slots are this far apart (wgpu's largest uniform offset alignment).
 const SLOT: u64 = 256;
@@ -34,6 +34,21 @@ pub(super) struct Target {
     pub(super) groups: Vec<wgpu::BindGroup>,
     /// Readback buffers for the output, made when first needed.
     pub(super) staging: Vec<wgpu::Buffer>,
+    /// The readback buffer of the tile starts, made when first needed.
+    starts_readback: Option<wgpu::Buffer>,
+    /// Timestamp queries by use, made when first needed.
+    timers: Vec<(TimerUse, Timer)>,
+}
+
+/// What a set of timestamp queries times.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum TimerUse {
+    /// A picture frame in readback slot `n`.
+    Slot(usize),
+    /// A frame of records, a pair of queries per band.
+    Records,
+    /// A block of frames timed back to back.
+    Block,
 }
 
 const PREPASS_SLOT: usize = 0;
@@ -198,7 +213,44 @@ impl Target {
             depth_range,
             groups,
             staging: Vec::new(),
+            starts_readback: None,
+            timers: Vec::new(),
         })
+    }
+
+    /// Timestamp queries for `pairs` passes, kept for `use_` while the size stays; none where
+    /// the adapter has no timestamp queries.
+    pub(super) fn timer(
+        &mut self,
+        gpu: &Gpu,
+        use_: TimerUse,
+        pairs: usize,
+    ) -> Result<Option<Timer>, GpuError> {
+        if let Some((_, t)) = self
+            .timers
+            .iter()
+            .find(|(u, t)| *u == use_ && t.pairs() == pairs)
+        {
+            return Ok(Some(t.clone()));
+        }
+        let Some(timer) = gpu.timer(pairs)? else {
+            return Ok(None);
+        };
+        self.timers.retain(|(u, _)| *u != use_);
+        self.timers.push((use_, timer.clone()));
+        Ok(Some(timer))
+    }
+
+    /// The readback buffer of the tile starts.
+    pub(super) fn starts_readback(&mut self, gpu: &Gpu) -> Result<wgpu::Buffer, GpuError> {
+        if self.starts_readback.is_none() {
+            self.starts_readback = Some(gpu.buffer(
+                "tile starts readback",
+                self.starts.size(),
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            )?);
+        }
+        Ok(self.starts_readback.clone().expect("made above"))
     }
 
     /// Readback buffer `i` of the size of the output.

@@ -500,6 +500,7 @@ const UNIFORM: wgpu::BindingType = wgpu::BindingType::Buffer {
 };
 
 /// Timestamp queries with the buffers that bring them back.
+#[derive(Clone)]
 struct Timer {
     queries: wgpu::QuerySet,
     count: u32,
@@ -508,6 +509,11 @@ struct Timer {
 }
 
 impl Timer {
+    /// The passes timed: a pair of queries each.
+    fn pairs(&self) -> usize {
+        self.count as usize / 2
+    }
+
     /// Resolves the queries into the readback buffer, at the end of `encoder`.
     fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
         encoder.resolve_query_set(&self.queries, 0..self.count, &self.resolved, 0);

@@ -18,7 +18,7 @@ use sdf_codegen::kernel::{self, KernelOptions, PIXEL_SIZE, Stage, TileStart, WOR
 use sdf_dsl::Program;
 use sdf_march::{Lighting, Marching, Method, Picture, Render, View};
 
-use super::frame::{Prepared, StageKernel, encode_pass, write_params, write_slots};
+use super::frame::{Prepared, StageKernel, TimerUse, encode_pass, write_params, write_slots};
 use super::{Gpu, GpuError, naga_source};
 
 /// Where a GPU time comes from.
@@ -106,7 +106,9 @@ const BAND_BYTES: u64 = 256 << 20;
 /// A compiled raymarch kernel, ready to render any view with its lighting and method.
 pub struct Renderer<'g> {
     gpu: &'g Gpu,
-    source: Source,
+    /// Whether the stages are generated from `compiled` when first asked for; false for a
+    /// records kernel from WGSL, compiled when the renderer was made.
+    generated: bool,
     /// What the kernel was compiled for, and the scene (for the method's step scale); none
     /// for WGSL from elsewhere, which gets the chapter's plain settings.
     compiled: Option<(Lighting, Method, Program)>,
@@ -116,16 +118,6 @@ pub struct Renderer<'g> {
     band_bytes: u64,
     /// The threads of one workgroup, as the kernel declares them.
     workgroup: [u32; 2],
-}
-
-enum Source {
-    Generated {
-        program: Program,
-        lighting: Lighting,
-        method: Method,
-    },
-    /// A records kernel from elsewhere, compiled when the renderer was made.
-    Wgsl,
 }
 
 impl Gpu {
@@ -158,11 +150,7 @@ impl Gpu {
     ) -> Result<Renderer<'_>, GpuError> {
         Ok(Renderer {
             gpu: self,
-            source: Source::Generated {
-                program: program.clone(),
-                lighting: *lighting,
-                method,
-            },
+            generated: true,
             compiled: None,
             records: None,
             picture: None,
@@ -184,7 +172,7 @@ impl Gpu {
         let kernel = StageKernel::new(self, wgpu::ShaderSource::Wgsl(source.into()), uniforms)?;
         Ok(Renderer {
             gpu: self,
-            source: Source::Wgsl,
+            generated: false,
             compiled: None,
             records: Some(kernel),
             picture: None,
@@ -228,13 +216,10 @@ impl Renderer<'_> {
         let staging = frame.target.staging(gpu, 0)?;
         let mut pixels = Vec::with_capacity(w as usize * h as usize);
         let (mut ms, mut wall_ms) = (0.0, 0.0);
-        let timer = gpu.timer(frame.target.bands.len())?;
+        let bands = frame.target.bands.len();
+        let timer = frame.target.timer(gpu, TimerUse::Records, bands)?;
         let starts = match frame.marching.prepass {
-            true => Some(gpu.buffer(
-                "tile starts readback",
-                frame.target.starts.size(),
-                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            )?),
+            true => Some(frame.target.starts_readback(gpu)?),
             false => None,
         };
         for b in 0..frame.target.bands.len() {
@@ -379,7 +364,7 @@ impl Renderer<'_> {
             Output::Records => frame.target.bands.len(),
             Output::Picture(_) => 1,
         };
-        let timer = gpu.timer(frames * bands)?;
+        let timer = frame.target.timer(gpu, TimerUse::Block, frames * bands)?;
         let mut start = Instant::now();
         for k in 0..2 * frames {
             if k == frames {
@@ -437,7 +422,9 @@ impl Renderer<'_> {
             Some(slot) => Some(frame.target.staging(gpu, slot)?),
             None => None,
         };
-        let timer = gpu.timer(1)?;
+        let timer = frame
+            .target
+            .timer(gpu, TimerUse::Slot(slot.unwrap_or(0)), 1)?;
         let start = Instant::now();
         gpu.checked(GpuError::Runtime, || {
             let mut encoder = gpu.device.create_command_encoder(&Default::default());
@@ -520,11 +507,8 @@ impl Renderer<'_> {
             _ => &mut self.records,
         };
         if slot.is_none() {
-            let Source::Generated {
-                program,
-                lighting,
-                method,
-            } = &self.source
+            let Some((lighting, method, program)) =
+                self.compiled.as_ref().filter(|_| self.generated)
             else {
                 return Err(GpuError::Runtime(
                     "a renderer from WGSL renders full records only".into(),
