@@ -15,6 +15,7 @@ mod render;
 mod stress;
 mod svg;
 mod trace;
+mod view;
 mod xdg;
 
 use std::process::ExitCode;
@@ -47,6 +48,8 @@ enum Command {
     Bench(bench::Args),
     /// Run the hard cases with each method against ground truth.
     Stress(stress::Args),
+    /// Open a live window on a scene: hot reload, orbit, parameter sliders, every view.
+    View(view::Args),
 }
 
 /// The exit codes, the only place they are written.
@@ -128,6 +131,7 @@ fn main() -> ExitCode {
         Command::Check(args) => check::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Stress(args) => stress::run(args),
+        Command::View(args) => view::run(args),
     };
     match result {
         Ok(()) => ExitCode::from(exit::SUCCESS),

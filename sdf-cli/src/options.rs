@@ -111,25 +111,33 @@ pub fn load(path: Option<&Path>) -> Result<(String, Scene, Program), Failure> {
             "<default scene>".to_string(),
             sdf_runtime::DEFAULT_SCENE.to_string(),
         ),
-        Some(p) => {
-            let source = std::fs::read_to_string(p)
-                .map_err(|e| Failure::bad_input(format!("cannot read {}: {e}", p.display())))?;
-            (p.display().to_string(), source)
-        }
+        Some(p) => (p.display().to_string(), read_scene(p)?),
     };
-    let scene = sdf_runtime::dsl::syntax::parse_text(&source).map_err(|errors| Failure {
+    let (scene, program) = parse(&name, &source)?;
+    Ok((name, scene, program))
+}
+
+/// The text of a scene file.
+pub fn read_scene(path: &Path) -> Result<String, Failure> {
+    std::fs::read_to_string(path)
+        .map_err(|e| Failure::bad_input(format!("cannot read {}: {e}", path.display())))
+}
+
+/// Scene text named `name` (for its errors), parsed and lowered.
+pub fn parse(name: &str, source: &str) -> Result<(Scene, Program), Failure> {
+    let scene = sdf_runtime::dsl::syntax::parse_text(source).map_err(|errors| Failure {
         code: exit::BAD_INPUT,
         message: errors
             .iter()
-            .map(|e| render_error(&name, &source, e.span, &e.message))
+            .map(|e| render_error(name, source, e.span, &e.message))
             .collect::<Vec<_>>()
             .join("\n"),
     })?;
     let program = sdf_runtime::dsl::lower(&scene.shape).map_err(|e| Failure {
         code: exit::BAD_INPUT,
-        message: render_error(&name, &source, e.span, &e.message),
+        message: render_error(name, source, e.span, &e.message),
     })?;
-    Ok((name, scene, program))
+    Ok((scene, program))
 }
 
 /// A short name of a scene for reports.

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::ValueEnum;
 use sdf_runtime::dsl::Program;
 use sdf_runtime::gpu::Gpu;
-use sdf_runtime::march::{self, MAX_SIDE, Picture, Render, Shading, View};
+use sdf_runtime::march::{self, Lighting, MAX_SIDE, Picture, Render, Shading, View};
 
 use crate::Failure;
 use crate::files::{png, progress, write_atomically};
@@ -25,6 +25,48 @@ pub enum ViewKind {
     Steps,
     /// Hits green, misses black, iteration limits red.
     Outcome,
+}
+
+impl ViewKind {
+    pub const ALL: [ViewKind; 6] = [
+        ViewKind::Shaded,
+        ViewKind::Basic,
+        ViewKind::Depth,
+        ViewKind::Normal,
+        ViewKind::Steps,
+        ViewKind::Outcome,
+    ];
+
+    /// The name `--view` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            ViewKind::Shaded => "shaded",
+            ViewKind::Basic => "basic",
+            ViewKind::Depth => "depth",
+            ViewKind::Normal => "normal",
+            ViewKind::Steps => "steps",
+            ViewKind::Outcome => "outcome",
+        }
+    }
+
+    /// The picture the kernel draws for this view.
+    pub fn picture(self) -> Picture {
+        match self {
+            ViewKind::Shaded | ViewKind::Basic => Picture::Color,
+            ViewKind::Depth => Picture::Depth,
+            ViewKind::Normal => Picture::Normal,
+            ViewKind::Steps => Picture::Steps,
+            ViewKind::Outcome => Picture::Outcome,
+        }
+    }
+
+    /// The shading the kernel is compiled with for this view.
+    pub fn shading(self) -> Shading {
+        match self {
+            ViewKind::Basic => Shading::Basic,
+            _ => Lighting::default().shading,
+        }
+    }
 }
 
 #[derive(clap::Args)]
@@ -71,16 +113,8 @@ pub fn render_on(
 pub fn run(args: Args) -> Result<(), Failure> {
     let (_, scene, program) = load(args.scene.as_deref())?;
     let mut view = args.common.view(&scene, &program)?;
-    if args.view == ViewKind::Basic {
-        view.lighting.shading = Shading::Basic;
-    }
-    let picture = match args.view {
-        ViewKind::Shaded | ViewKind::Basic => Picture::Color,
-        ViewKind::Depth => Picture::Depth,
-        ViewKind::Normal => Picture::Normal,
-        ViewKind::Steps => Picture::Steps,
-        ViewKind::Outcome => Picture::Outcome,
-    };
+    view.lighting.shading = args.view.shading();
+    let picture = args.view.picture();
     let n = args.aa;
     if view.width * n > MAX_SIDE || view.height * n > MAX_SIDE {
         return Err(Failure::bad_input(format!(

@@ -12,7 +12,69 @@ const WIDTH: f64 = 720.0;
 const HEIGHT: f64 = 400.0;
 const GRID: usize = 240;
 
+/// The figure's geometry, in its own coordinates (`WIDTH` x `HEIGHT`, y down): what both the
+/// SVG and the window's panel draw.
+pub struct CrossSection {
+    pub width: f64,
+    pub height: f64,
+    /// The scene's outline, as segments.
+    pub outline: Vec<[(f64, f64); 2]>,
+    /// The ray, from the camera to the figure's edge.
+    pub ray: [(f64, f64); 2],
+    /// Each step's point and safe circle's radius, in order.
+    pub steps: Vec<((f64, f64), f64)>,
+    pub caption: String,
+}
+
+/// The chapter's figure as an SVG file.
 pub fn concept(program: &Program, view: &View, trace: &Trace) -> String {
+    let figure = cross_section(program, view, trace);
+    let mut svg = String::new();
+    writeln!(svg, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{WIDTH}" height="{HEIGHT}" viewBox="0 0 {WIDTH} {HEIGHT}">"#).unwrap();
+    writeln!(
+        svg,
+        r##"<rect width="100%" height="100%" fill="#fcfcfc"/>"##
+    )
+    .unwrap();
+    let mut path = String::new();
+    for [a, b] in &figure.outline {
+        write!(path, "M{:.1} {:.1}L{:.1} {:.1}", a.0, a.1, b.0, b.1).unwrap();
+    }
+    writeln!(
+        svg,
+        r##"<path d="{path}" stroke="#333" stroke-width="2" fill="none"/>"##
+    )
+    .unwrap();
+    let [(x0, y0), (x1, y1)] = figure.ray;
+    writeln!(svg, r##"<line x1="{x0:.1}" y1="{y0:.1}" x2="{x1:.1}" y2="{y1:.1}" stroke="#c33" stroke-width="1.5"/>"##).unwrap();
+    for (i, &((x, y), r)) in figure.steps.iter().enumerate() {
+        writeln!(svg, r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" stroke="#36c" stroke-width="1" fill="#36c" fill-opacity="0.06"/>"##).unwrap();
+        writeln!(
+            svg,
+            r##"<circle cx="{x:.1}" cy="{y:.1}" r="2.5" fill="#c33"/>"##
+        )
+        .unwrap();
+        if i < LABELLED {
+            writeln!(svg, r##"<text x="{x:.1}" y="{:.1}" font-family="sans-serif" font-size="11" fill="#333">{}</text>"##, y - 6.0, i + 1).unwrap();
+        }
+    }
+    writeln!(
+        svg,
+        r##"<text x="8" y="{:.0}" font-family="sans-serif" font-size="13" fill="#333">{}</text>"##,
+        HEIGHT - 10.0,
+        figure.caption
+    )
+    .unwrap();
+    svg.push_str("</svg>\n");
+    svg
+}
+
+/// The steps numbered in the figure.
+pub const LABELLED: usize = 12;
+
+/// The figure for one traced ray: the scene's outline in the plane through the ray, the ray,
+/// and the safe circle at each step.
+pub fn cross_section(program: &Program, view: &View, trace: &Trace) -> CrossSection {
     let ro = trace.origin.as_dvec3();
     let u = trace.dir.as_dvec3().normalize_or_zero();
     // The plane holds the ray and the direction closest to the camera's up.
@@ -44,16 +106,9 @@ pub fn concept(program: &Program, view: &View, trace: &Trace) -> String {
             field[j * (GRID + 1) + i] = eval.distance(ro + u * a + v * b);
         }
     }
-    let mut svg = String::new();
-    writeln!(svg, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{WIDTH}" height="{HEIGHT}" viewBox="0 0 {WIDTH} {HEIGHT}">"#).unwrap();
-    writeln!(
-        svg,
-        r##"<rect width="100%" height="100%" fill="#fcfcfc"/>"##
-    )
-    .unwrap();
     // The outline: the zero crossing of each grid edge, joined within each cell (marching
     // squares, without resolving saddles).
-    let mut path = String::new();
+    let mut outline = Vec::new();
     for j in 0..rows {
         for i in 0..GRID {
             let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
@@ -72,49 +127,30 @@ pub fn concept(program: &Program, view: &View, trace: &Trace) -> String {
                 }
             }
             for pair in crossings.chunks_exact(2) {
-                write!(
-                    path,
-                    "M{:.1} {:.1}L{:.1} {:.1}",
-                    pair[0].0, pair[0].1, pair[1].0, pair[1].1
-                )
-                .unwrap();
+                outline.push([pair[0], pair[1]]);
             }
         }
     }
-    writeln!(
-        svg,
-        r##"<path d="{path}" stroke="#333" stroke-width="2" fill="none"/>"##
-    )
-    .unwrap();
-    let (x0, y0) = to_svg(0.0, 0.0);
-    let (x1, y1) = to_svg(u1, 0.0);
-    writeln!(svg, r##"<line x1="{x0:.1}" y1="{y0:.1}" x2="{x1:.1}" y2="{y1:.1}" stroke="#c33" stroke-width="1.5"/>"##).unwrap();
-    for (i, s) in trace.samples.iter().enumerate() {
-        let (t, d) = (s.t as f64, s.d as f64);
-        if t > u1 {
-            break;
-        }
-        let (x, y) = to_svg(t, 0.0);
-        let r = (d.abs() * scale).min(4.0 * WIDTH);
-        writeln!(svg, r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" stroke="#36c" stroke-width="1" fill="#36c" fill-opacity="0.06"/>"##).unwrap();
-        writeln!(
-            svg,
-            r##"<circle cx="{x:.1}" cy="{y:.1}" r="2.5" fill="#c33"/>"##
-        )
-        .unwrap();
-        if i < 12 {
-            writeln!(svg, r##"<text x="{x:.1}" y="{:.1}" font-family="sans-serif" font-size="11" fill="#333">{}</text>"##, y - 6.0, i + 1).unwrap();
-        }
+    let steps = trace
+        .samples
+        .iter()
+        .take_while(|s| s.t as f64 <= u1)
+        .map(|s| {
+            let r = (s.d.abs() as f64 * scale).min(4.0 * WIDTH);
+            (to_svg(s.t as f64, 0.0), r)
+        })
+        .collect();
+    CrossSection {
+        width: WIDTH,
+        height: HEIGHT,
+        outline,
+        ray: [to_svg(0.0, 0.0), to_svg(u1, 0.0)],
+        steps,
+        caption: format!(
+            "{} at t = {:.4} after {} steps",
+            trace.ray.outcome.name(),
+            trace.ray.t,
+            trace.ray.steps
+        ),
     }
-    writeln!(
-        svg,
-        r##"<text x="8" y="{:.0}" font-family="sans-serif" font-size="13" fill="#333">{} at t = {:.4} after {} steps</text>"##,
-        HEIGHT - 10.0,
-        trace.ray.outcome.name(),
-        trace.ray.t,
-        trace.ray.steps
-    )
-    .unwrap();
-    svg.push_str("</svg>\n");
-    svg
 }

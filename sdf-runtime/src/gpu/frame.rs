@@ -47,6 +47,8 @@ pub(super) enum TimerUse {
     Slot(usize),
     /// A frame of records, a pair of queries per band.
     Records,
+    /// A frame that `Renderer::draw` drew, in ring slot `n`.
+    Draw(usize),
     /// A block of frames timed back to back.
     Block,
 }

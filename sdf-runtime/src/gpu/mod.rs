@@ -16,7 +16,9 @@ use std::sync::{Arc, Mutex, mpsc};
 use sdf_codegen::UniformLayout;
 use wgpu::util::DeviceExt;
 
-pub use renderer::{FrameTimes, GpuPicture, GpuRender, Output, Renderer, Timing, TimingSource};
+pub use renderer::{
+    Drawn, FrameTimes, GpuPicture, GpuRender, Output, Renderer, Timing, TimingSource,
+};
 
 /// Why the GPU could not do what was asked.
 #[derive(Debug, thiserror::Error)]
@@ -63,6 +65,7 @@ pub struct Gpu {
     device: wgpu::Device,
     queue: wgpu::Queue,
     adapter: String,
+    wgpu_adapter: wgpu::Adapter,
     timestamps: bool,
     /// The largest storage binding (and buffer) the device allows.
     binding_limit: u64,
@@ -77,45 +80,26 @@ impl Gpu {
 
     /// Opens the adapter `choice` names.
     pub fn open(choice: &AdapterChoice) -> Result<Gpu, GpuError> {
-        let env = |key: &str| std::env::var(key).ok().filter(|v| !v.is_empty());
-        let name = choice.name.clone().or_else(|| env("WGPU_ADAPTER_NAME"));
-        let backends = match choice.backend.clone().or_else(|| env("WGPU_BACKEND")) {
-            Some(list) => {
-                let backends = wgpu::Backends::from_comma_list(&list);
-                if backends.is_empty() {
-                    return Err(GpuError::NoAdapter(format!(
-                        "`{list}` names no backend (vulkan, metal, dx12, gl)"
-                    )));
-                }
-                backends
-            }
-            None => wgpu::Backends::all(),
-        };
-        let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
-        descriptor.backends = backends;
-        let instance = wgpu::Instance::new(descriptor);
-        let adapter = match &name {
-            Some(name) => {
-                let wanted = name.to_lowercase();
-                let adapters = pollster::block_on(instance.enumerate_adapters(backends));
-                let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
-                adapters
-                    .into_iter()
-                    .find(|a| a.get_info().name.to_lowercase().contains(&wanted))
-                    .ok_or_else(|| {
-                        GpuError::NoAdapter(format!(
-                            "no adapter is named like `{name}` (there are: {})",
-                            if names.is_empty() {
-                                "none".into()
-                            } else {
-                                names.join(", ")
-                            }
-                        ))
-                    })?
-            }
-            None => pollster::block_on(instance.request_adapter(&Default::default()))
-                .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
-        };
+        let (instance, backends, name) = instance(choice)?;
+        let adapter = pick_adapter(&instance, backends, name.as_deref(), None)?;
+        Gpu::from_adapter(adapter)
+    }
+
+    /// Opens the adapter `choice` names, one that can present to `window`, and the window's
+    /// surface (for a window that draws with this device: `sdf view`).
+    pub fn open_for_window<'w>(
+        choice: &AdapterChoice,
+        window: impl Into<wgpu::SurfaceTarget<'w>>,
+    ) -> Result<(Gpu, wgpu::Surface<'w>), GpuError> {
+        let (instance, backends, name) = instance(choice)?;
+        let surface = instance
+            .create_surface(window)
+            .map_err(|e| GpuError::NoAdapter(format!("the window has no GPU surface: {e}")))?;
+        let adapter = pick_adapter(&instance, backends, name.as_deref(), Some(&surface))?;
+        Ok((Gpu::from_adapter(adapter)?, surface))
+    }
+
+    fn from_adapter(adapter: wgpu::Adapter) -> Result<Gpu, GpuError> {
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         // The adapter's own buffer limits, so that a 4K picture or record fits one binding
@@ -152,10 +136,26 @@ impl Gpu {
             device,
             queue,
             adapter: format!("{} ({:?})", info.name, info.backend),
+            wgpu_adapter: adapter,
             timestamps,
             binding_limit,
             lost,
         })
+    }
+
+    /// The wgpu device, to draw around the renderer's frames (a window's own passes).
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    /// The device's queue.
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
+    }
+
+    /// The wgpu adapter the device was opened on (to configure a surface for it).
+    pub fn wgpu_adapter(&self) -> &wgpu::Adapter {
+        &self.wgpu_adapter
     }
 
     /// The adapter's name and backend, to report with every result.
@@ -546,6 +546,30 @@ impl Mapping {
         Mapping { buffer, done }
     }
 
+    /// The bytes if the mapping is done (without waiting for the queue), else the mapping
+    /// back.
+    fn try_finish(self, gpu: &Gpu) -> Result<Result<Vec<u8>, Mapping>, GpuError> {
+        gpu.device
+            .poll(wgpu::PollType::Poll)
+            .map_err(|e| GpuError::Runtime(e.to_string()))?;
+        match self.done.try_recv() {
+            Ok(result) => {
+                result.map_err(|e| GpuError::Runtime(e.to_string()))?;
+                let bytes = self
+                    .buffer
+                    .get_mapped_range(..)
+                    .map_err(|e| GpuError::Runtime(e.to_string()))?
+                    .to_vec();
+                self.buffer.unmap();
+                Ok(Ok(bytes))
+            }
+            Err(mpsc::TryRecvError::Empty) => Ok(Err(self)),
+            Err(mpsc::TryRecvError::Disconnected) => {
+                Err(GpuError::Runtime("the buffer mapping was dropped".into()))
+            }
+        }
+    }
+
     /// Waits for the bytes, copies them out and unmaps the buffer.
     fn finish(self, gpu: &Gpu) -> Result<Vec<u8>, GpuError> {
         self.finish_with(gpu, <[u8]>::to_vec)
@@ -574,6 +598,71 @@ impl Mapping {
         self.buffer.unmap();
         Ok(value)
     }
+}
+
+/// The wgpu instance of the backends `choice` names, with the adapter name it asks for.
+fn instance(
+    choice: &AdapterChoice,
+) -> Result<(wgpu::Instance, wgpu::Backends, Option<String>), GpuError> {
+    let env = |key: &str| std::env::var(key).ok().filter(|v| !v.is_empty());
+    let name = choice.name.clone().or_else(|| env("WGPU_ADAPTER_NAME"));
+    let backends = match choice.backend.clone().or_else(|| env("WGPU_BACKEND")) {
+        Some(list) => {
+            let backends = wgpu::Backends::from_comma_list(&list);
+            if backends.is_empty() {
+                return Err(GpuError::NoAdapter(format!(
+                    "`{list}` names no backend (vulkan, metal, dx12, gl)"
+                )));
+            }
+            backends
+        }
+        None => wgpu::Backends::all(),
+    };
+    let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    descriptor.backends = backends;
+    Ok((wgpu::Instance::new(descriptor), backends, name))
+}
+
+/// The adapter named like `name` (any part of its name, in any case), else wgpu's default;
+/// one that can present to `surface` if given.
+fn pick_adapter(
+    instance: &wgpu::Instance,
+    backends: wgpu::Backends,
+    name: Option<&str>,
+    surface: Option<&wgpu::Surface<'_>>,
+) -> Result<wgpu::Adapter, GpuError> {
+    let Some(name) = name else {
+        let options = wgpu::RequestAdapterOptions {
+            compatible_surface: surface,
+            ..Default::default()
+        };
+        return pollster::block_on(instance.request_adapter(&options))
+            .map_err(|e| GpuError::NoAdapter(e.to_string()));
+    };
+    let wanted = name.to_lowercase();
+    let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+    let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
+    adapters
+        .into_iter()
+        .find(|a| {
+            a.get_info().name.to_lowercase().contains(&wanted)
+                && surface.is_none_or(|s| a.is_surface_supported(s))
+        })
+        .ok_or_else(|| {
+            GpuError::NoAdapter(format!(
+                "no adapter is named like `{name}`{} (there are: {})",
+                if surface.is_some() {
+                    " that can draw to the window"
+                } else {
+                    ""
+                },
+                if names.is_empty() {
+                    "none".into()
+                } else {
+                    names.join(", ")
+                }
+            ))
+        })
 }
 
 /// The bytes of the scene's parameter uniform: `values` in `Program::params` order, defaults

@@ -118,6 +118,22 @@ pub struct Renderer<'g> {
     band_bytes: u64,
     /// The threads of one workgroup, as the kernel declares them.
     workgroup: [u32; 2],
+    /// The pipelines this renderer has created.
+    pipelines: usize,
+    /// The timestamps of the last frames [`Renderer::draw`] drew, being read back.
+    draw_times: [Option<super::Mapping>; IN_FLIGHT],
+    draws: usize,
+    /// The GPU ms of the latest drawn frame whose timestamps have come back.
+    last_draw_ms: Option<f64>,
+}
+
+/// A frame that [`Renderer::draw`] submitted.
+#[derive(Clone, Debug)]
+pub struct Drawn {
+    /// The submission that draws it, to wait for.
+    pub submission: wgpu::SubmissionIndex,
+    /// The GPU ms of the latest earlier frame whose timestamps have come back, if any.
+    pub gpu_ms: Option<f64>,
 }
 
 impl Gpu {
@@ -156,6 +172,10 @@ impl Gpu {
             picture: None,
             band_bytes: BAND_BYTES,
             workgroup: WORKGROUP,
+            pipelines: 0,
+            draw_times: Default::default(),
+            draws: 0,
+            last_draw_ms: None,
         }
         .compiled_for(program, lighting, method))
     }
@@ -178,6 +198,10 @@ impl Gpu {
             picture: None,
             band_bytes: BAND_BYTES,
             workgroup: WORKGROUP,
+            pipelines: 1,
+            draw_times: Default::default(),
+            draws: 0,
+            last_draw_ms: None,
         })
     }
 }
@@ -402,6 +426,89 @@ impl Renderer<'_> {
         })
     }
 
+    /// Compiles the stage `output` needs now, if it is not compiled yet (a window compiles off
+    /// its drawing thread so).
+    pub fn compile(&mut self, output: Output) -> Result<(), GpuError> {
+        let stage = match output {
+            Output::Records => Stage::Compute,
+            Output::Picture(_) => Stage::Picture,
+        };
+        self.kernel(stage).map(|_| ())
+    }
+
+    /// How many pipelines this renderer has created so far: a window logs each one, so that
+    /// a parameter change can be seen to create none.
+    pub fn pipelines_created(&self) -> usize {
+        self.pipelines
+    }
+
+    /// Draws `picture` of `view` and keeps it on the GPU: the frame's pass goes into a new
+    /// command encoder, then `also` adds its own work to the same encoder with the picture's
+    /// buffer (packed RGBA8, `width` pixels a row from the top, as `picture.wgsl` writes it)
+    /// and returns command buffers to submit before it (none, or a UI's uploads); then one
+    /// submission. Nothing waits: the frame's GPU time comes back with a later frame
+    /// ([`Drawn::gpu_ms`]).
+    pub fn draw(
+        &mut self,
+        view: &View,
+        picture: Picture,
+        also: impl FnOnce(&mut wgpu::CommandEncoder, &wgpu::Buffer) -> Vec<wgpu::CommandBuffer>,
+    ) -> Result<Drawn, GpuError> {
+        let gpu = self.gpu;
+        if !self.picture_fits(view) {
+            return Err(GpuError::Runtime(format!(
+                "a {} x {} picture is larger than this GPU's largest storage binding",
+                view.width, view.height
+            )));
+        }
+        let ring = self.draws % IN_FLIGHT;
+        self.draws += 1;
+        // The timestamps of the frame drawn IN_FLIGHT frames ago, if they are back; a slot
+        // still being read back times nothing this frame.
+        let free = match self.draw_times[ring].take() {
+            Some(mapping) => match mapping.try_finish(gpu)? {
+                Ok(bytes) => {
+                    self.last_draw_ms = Some(gpu.pair_ms(&bytes).iter().sum());
+                    true
+                }
+                Err(pending) => {
+                    self.draw_times[ring] = Some(pending);
+                    false
+                }
+            },
+            None => true,
+        };
+        let frame = self.prepare(view, Output::Picture(picture))?;
+        let timer = match free {
+            true => frame.target.timer(gpu, TimerUse::Draw(ring), 1)?,
+            false => None,
+        };
+        let submission = gpu.checked(GpuError::Runtime, || {
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            write_slots(gpu, &frame, view);
+            encode_pass(
+                &mut encoder,
+                &frame,
+                None,
+                true,
+                timer.as_ref().map(|t| (&t.queries, 0)),
+            );
+            if let Some(t) = &timer {
+                t.resolve(&mut encoder);
+            }
+            let mut buffers = also(&mut encoder, &frame.target.output);
+            buffers.push(encoder.finish());
+            gpu.queue.submit(buffers)
+        })?;
+        if let Some(t) = timer {
+            self.draw_times[ring] = Some(super::Mapping::start(t.readback));
+        }
+        Ok(Drawn {
+            submission,
+            gpu_ms: self.last_draw_ms,
+        })
+    }
+
     /// Whether `view`'s picture fits in one storage binding.
     fn picture_fits(&self, view: &View) -> bool {
         view.width as u64 * view.height as u64 * 4 <= self.gpu.binding_limit()
@@ -527,6 +634,7 @@ impl Renderer<'_> {
                 naga_source(kernel.module),
                 kernel.scene.uniforms,
             )?);
+            self.pipelines += 1;
         }
         Ok(slot.as_mut().expect("compiled above"))
     }

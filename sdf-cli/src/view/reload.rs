@@ -1,0 +1,141 @@
+//! Hot reload and recompiling, off the window's thread: a watcher of the scene file's folder
+//! (editors save by writing a new file and renaming it over the old), and a builder thread
+//! that parses, lowers and compiles a scene into a ready renderer while the window keeps
+//! drawing the old one.
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+use std::time::Instant;
+
+use notify::Watcher;
+use sdf_runtime::dsl::{Program, Scene};
+use sdf_runtime::gpu::{Gpu, Output, Renderer};
+use sdf_runtime::march::{Lighting, Method, Picture};
+
+use crate::options::{parse, read_scene};
+
+/// What the builder is asked to build.
+pub struct Job {
+    /// A new scene from the file, or the current one again (for another lighting or method).
+    pub scene: Source,
+    pub lighting: Lighting,
+    pub method: Method,
+    /// When the change that asked for it happened (a save, a key).
+    pub since: Instant,
+}
+
+pub enum Source {
+    File(PathBuf),
+    Same(Box<(Scene, Program)>),
+}
+
+/// A renderer compiled and ready to draw, with its scene.
+pub struct Built {
+    pub scene: Scene,
+    pub program: Program,
+    pub renderer: Renderer<'static>,
+    pub lighting: Lighting,
+    pub method: Method,
+    /// Whether the scene came from the file (a reload), not a change of lighting or method.
+    pub reloaded: bool,
+    pub since: Instant,
+    /// How long parsing, lowering and compiling took.
+    pub build_ms: f64,
+}
+
+/// What the builder and the watcher tell the window.
+pub enum Event {
+    /// The scene file changed.
+    FileChanged(Instant),
+    Built(Box<Built>),
+    /// The file's text is the text last built (a save that changed nothing, or one save
+    /// seen twice): nothing was compiled.
+    Unchanged,
+    /// The scene or its kernel failed: the message, with line, column and caret.
+    Failed(String),
+}
+
+/// Starts the builder thread; each result goes to `tell`.
+pub fn builder(gpu: &'static Gpu, tell: impl Fn(Event) + Send + 'static) -> mpsc::Sender<Job> {
+    let (jobs, inbox) = mpsc::channel::<Job>();
+    std::thread::spawn(move || {
+        // The text of the file as last read, to build a save only once.
+        let mut last_text: Option<String> = None;
+        while let Ok(mut job) = inbox.recv() {
+            // Only the newest job matters; a save that came while compiling replaces it.
+            while let Ok(newer) = inbox.try_recv() {
+                job = newer;
+            }
+            tell(match build(gpu, job, &mut last_text) {
+                Ok(Some(built)) => Event::Built(Box::new(built)),
+                Ok(None) => Event::Unchanged,
+                Err(message) => Event::Failed(message),
+            });
+        }
+    });
+    jobs
+}
+
+/// Builds `job`; `None` for a file whose text is `last_text`.
+fn build(
+    gpu: &'static Gpu,
+    job: Job,
+    last_text: &mut Option<String>,
+) -> Result<Option<Built>, String> {
+    let start = Instant::now();
+    let reloaded = matches!(job.scene, Source::File(_));
+    let (scene, program) = match job.scene {
+        Source::File(path) => {
+            let text = read_scene(&path).map_err(|f| f.message)?;
+            if last_text.as_ref() == Some(&text) {
+                return Ok(None);
+            }
+            *last_text = Some(text.clone());
+            parse(&path.display().to_string(), &text).map_err(|f| f.message)?
+        }
+        Source::Same(pair) => *pair,
+    };
+    let mut renderer = gpu
+        .renderer(&program, &job.lighting, job.method)
+        .map_err(|e| format!("error: {e}"))?;
+    renderer
+        .compile(Output::Picture(Picture::Color))
+        .map_err(|e| format!("error: {e}"))?;
+    Ok(Some(Built {
+        scene,
+        program,
+        renderer,
+        lighting: job.lighting,
+        method: job.method,
+        reloaded,
+        since: job.since,
+        build_ms: start.elapsed().as_secs_f64() * 1e3,
+    }))
+}
+
+/// Watches the folder of `file` and tells of every change to `file` itself (written in place,
+/// created, or renamed onto it). The watcher stops when the returned value is dropped.
+pub fn watch(
+    file: &Path,
+    tell: impl Fn(Event) + Send + 'static,
+) -> notify::Result<notify::RecommendedWatcher> {
+    let file = std::path::absolute(file)?;
+    let folder = file.parent().map(Path::to_path_buf).unwrap_or_default();
+    let name = file.file_name().map(|n| n.to_os_string());
+    let mut watcher = notify::recommended_watcher(move |event: notify::Result<notify::Event>| {
+        let Ok(event) = event else { return };
+        let ours = event
+            .paths
+            .iter()
+            .any(|p| p.file_name().map(|n| n.to_os_string()) == name);
+        let writes = matches!(
+            event.kind,
+            notify::EventKind::Create(_) | notify::EventKind::Modify(_)
+        );
+        if ours && writes {
+            tell(Event::FileChanged(Instant::now()));
+        }
+    })?;
+    watcher.watch(&folder, notify::RecursiveMode::NonRecursive)?;
+    Ok(watcher)
+}
