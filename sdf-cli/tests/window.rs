@@ -504,3 +504,21 @@ fn without_a_display_it_says_so_in_one_line() {
         "{stderr}"
     );
 }
+
+#[test]
+fn without_an_adapter_it_names_the_package_in_one_line() {
+    if skipped() {
+        return;
+    }
+    let x = Xvfb::start();
+    let run = Command::new(env!("CARGO_BIN_EXE_sdf"))
+        .arg("view")
+        .env("DISPLAY", &x.display)
+        .env("WGPU_ADAPTER_NAME", "no such card")
+        .output()
+        .expect("runs");
+    assert_eq!(run.status.code(), Some(3));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("mesa-vulkan-drivers"), "{stderr}");
+}

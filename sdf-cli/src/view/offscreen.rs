@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use sdf_runtime::gpu::Gpu;
 
-use super::frame::{FrameLoop, PanelPaint};
+use super::frame::{FrameLoop, PanelPaint, wait};
 use super::panel::{self, Figures};
 use super::session::Session;
 use crate::Failure;
@@ -99,14 +99,4 @@ pub fn run(gpu: &'static Gpu, mut session: Session, frames: u32) -> Result<(), F
         }
     }
     Ok(())
-}
-
-fn wait(gpu: &Gpu, submission: wgpu::SubmissionIndex) -> Result<(), Failure> {
-    gpu.device()
-        .poll(wgpu::PollType::Wait {
-            submission_index: Some(submission),
-            timeout: None,
-        })
-        .map(|_| ())
-        .map_err(|e| Failure::runtime(format!("the GPU did not finish a frame: {e}")))
 }

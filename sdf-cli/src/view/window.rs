@@ -13,7 +13,7 @@ use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
 use super::Wake;
-use super::frame::{FrameLoop, PanelPaint};
+use super::frame::{FrameLoop, PanelPaint, wait};
 use super::panel::{self, Action, Figures};
 use super::reload::{self, Job};
 use super::session::{Session, sampled_evaluations};
@@ -475,17 +475,6 @@ impl App {
             _ => {}
         }
     }
-}
-
-/// Waits for a submission to finish.
-fn wait(gpu: &Gpu, submission: wgpu::SubmissionIndex) -> Result<(), Failure> {
-    gpu.device()
-        .poll(wgpu::PollType::Wait {
-            submission_index: Some(submission),
-            timeout: None,
-        })
-        .map(|_| ())
-        .map_err(|e| Failure::runtime(format!("the GPU did not finish a frame: {e}")))
 }
 
 impl ApplicationHandler<Wake> for App {

@@ -484,18 +484,7 @@ impl Renderer<'_> {
             false => None,
         };
         let submission = gpu.checked(GpuError::Runtime, || {
-            let mut encoder = gpu.device.create_command_encoder(&Default::default());
-            write_slots(gpu, &frame, view);
-            encode_pass(
-                &mut encoder,
-                &frame,
-                None,
-                true,
-                timer.as_ref().map(|t| (&t.queries, 0)),
-            );
-            if let Some(t) = &timer {
-                t.resolve(&mut encoder);
-            }
+            let mut encoder = picture_encoder(gpu, &frame, view, timer.as_ref());
             let mut buffers = also(&mut encoder, &frame.target.output);
             buffers.push(encoder.finish());
             gpu.queue.submit(buffers)
@@ -534,21 +523,10 @@ impl Renderer<'_> {
             .timer(gpu, TimerUse::Slot(slot.unwrap_or(0)), 1)?;
         let start = Instant::now();
         gpu.checked(GpuError::Runtime, || {
-            let mut encoder = gpu.device.create_command_encoder(&Default::default());
-            write_slots(gpu, &frame, view);
-            encode_pass(
-                &mut encoder,
-                &frame,
-                None,
-                true,
-                timer.as_ref().map(|t| (&t.queries, 0)),
-            );
+            let mut encoder = picture_encoder(gpu, &frame, view, timer.as_ref());
             if let Some(staging) = &staging {
                 let output = &frame.target.output;
                 encoder.copy_buffer_to_buffer(output, 0, staging, 0, staging.size());
-            }
-            if let Some(t) = &timer {
-                t.resolve(&mut encoder);
             }
             gpu.queue.submit([encoder.finish()]);
         })?;
@@ -638,6 +616,29 @@ impl Renderer<'_> {
         }
         Ok(slot.as_mut().expect("compiled above"))
     }
+}
+
+/// A new encoder with one picture frame's pass, timed by `timer` (resolved at its end) if
+/// given; the frame's uniforms written.
+fn picture_encoder(
+    gpu: &Gpu,
+    frame: &Prepared,
+    view: &View,
+    timer: Option<&super::Timer>,
+) -> wgpu::CommandEncoder {
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    write_slots(gpu, frame, view);
+    encode_pass(
+        &mut encoder,
+        frame,
+        None,
+        true,
+        timer.map(|t| (&t.queries, 0)),
+    );
+    if let Some(t) = timer {
+        t.resolve(&mut encoder);
+    }
+    encoder
 }
 
 /// A picture frame submitted and not yet read back.
