@@ -18,8 +18,9 @@ use crate::options::{parse, read_scene};
 pub struct Job {
     /// A new scene from the file, or the current one again (for another lighting or method).
     pub scene: Source,
-    pub lighting: Lighting,
-    pub method: Method,
+    /// The lighting and method to compile for; `None` (a save, from the watcher) for those
+    /// of the builder's last job.
+    pub settings: Option<(Lighting, Method)>,
     /// When the change that asked for it happened (a save, a key).
     pub since: Instant,
 }
@@ -46,7 +47,7 @@ pub struct Built {
 /// What the builder and the watcher tell the window.
 pub enum Event {
     /// The scene file changed.
-    FileChanged(Instant),
+    FileChanged,
     Built(Box<Built>),
     /// The file's text is the text last built (a save that changed nothing, or one save
     /// seen twice): nothing was compiled.
@@ -55,18 +56,35 @@ pub enum Event {
     Failed(String),
 }
 
-/// Starts the builder thread; each result goes to `tell`.
-pub fn builder(gpu: &'static Gpu, tell: impl Fn(Event) + Send + 'static) -> mpsc::Sender<Job> {
+/// Starts the builder thread, compiling for `settings` until a job says otherwise; each
+/// result goes to `tell`.
+pub fn builder(
+    gpu: &'static Gpu,
+    mut settings: (Lighting, Method),
+    tell: impl Fn(Event) + Send + 'static,
+) -> mpsc::Sender<Job> {
     let (jobs, inbox) = mpsc::channel::<Job>();
     std::thread::spawn(move || {
         // The text of the file as last read, to build a save only once.
         let mut last_text: Option<String> = None;
         while let Ok(mut job) = inbox.recv() {
-            // Only the newest job matters; a save that came while compiling replaces it.
-            while let Ok(newer) = inbox.try_recv() {
-                job = newer;
+            // Only the newest job is built, with the newest settings; a save among the jobs
+            // it replaces is read, not the scene a later job carried.
+            let mut saved = None;
+            loop {
+                settings = job.settings.unwrap_or(settings);
+                if let Source::File(path) = &job.scene {
+                    saved = Some(path.clone());
+                }
+                match inbox.try_recv() {
+                    Ok(newer) => job = newer,
+                    Err(_) => break,
+                }
             }
-            tell(match build(gpu, job, &mut last_text) {
+            if let Some(path) = saved {
+                job.scene = Source::File(path);
+            }
+            tell(match build(gpu, job, settings, &mut last_text) {
                 Ok(Some(built)) => Event::Built(Box::new(built)),
                 Ok(None) => Event::Unchanged,
                 Err(message) => Event::Failed(message),
@@ -76,10 +94,11 @@ pub fn builder(gpu: &'static Gpu, tell: impl Fn(Event) + Send + 'static) -> mpsc
     jobs
 }
 
-/// Builds `job`; `None` for a file whose text is `last_text`.
+/// Builds `job` for `(lighting, method)`; `None` for a file whose text is `last_text`.
 fn build(
     gpu: &'static Gpu,
     job: Job,
+    (lighting, method): (Lighting, Method),
     last_text: &mut Option<String>,
 ) -> Result<Option<Built>, String> {
     let start = Instant::now();
@@ -96,7 +115,7 @@ fn build(
         Source::Same(pair) => *pair,
     };
     let mut renderer = gpu
-        .renderer(&program, &job.lighting, job.method)
+        .renderer(&program, &lighting, method)
         .map_err(|e| format!("error: {e}"))?;
     renderer
         .compile(Output::Picture(Picture::Color))
@@ -105,18 +124,20 @@ fn build(
         scene,
         program,
         renderer,
-        lighting: job.lighting,
-        method: job.method,
+        lighting,
+        method,
         reloaded,
         since: job.since,
         build_ms: start.elapsed().as_secs_f64() * 1e3,
     }))
 }
 
-/// Watches the folder of `file` and tells of every change to `file` itself (written in place,
-/// created, or renamed onto it). The watcher stops when the returned value is dropped.
+/// Watches the folder of `file`: every change to `file` itself (written in place, created,
+/// or renamed onto it) goes straight to the builder as a job, and is told. The watcher stops
+/// when the returned value is dropped.
 pub fn watch(
     file: &Path,
+    jobs: mpsc::Sender<Job>,
     tell: impl Fn(Event) + Send + 'static,
 ) -> notify::Result<notify::RecommendedWatcher> {
     let file = std::path::absolute(file)?;
@@ -133,7 +154,15 @@ pub fn watch(
             notify::EventKind::Create(_) | notify::EventKind::Modify(_)
         );
         if ours && writes {
-            tell(Event::FileChanged(Instant::now()));
+            let since = Instant::now();
+            let job = Job {
+                scene: Source::File(file.clone()),
+                settings: None,
+                since,
+            };
+            if jobs.send(job).is_ok() {
+                tell(Event::FileChanged);
+            }
         }
     })?;
     watcher.watch(&folder, notify::RecursiveMode::NonRecursive)?;

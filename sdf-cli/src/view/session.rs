@@ -156,22 +156,14 @@ impl Session {
         self.building = true;
         Job {
             scene: Source::Same(Box::new((self.scene.clone(), self.program.clone()))),
-            lighting: self.view.lighting,
-            method: self.method(),
+            settings: Some(self.wanted()),
             since: Instant::now(),
         }
     }
 
-    /// A job that reloads the file, if there is one.
-    pub fn reload(&mut self, since: Instant) -> Option<Job> {
-        let path = self.path.clone()?;
-        self.building = true;
-        Some(Job {
-            scene: Source::File(path),
-            lighting: self.view.lighting,
-            method: self.method(),
-            since,
-        })
+    /// The lighting and method the view asks for.
+    pub fn wanted(&self) -> (Lighting, Method) {
+        (self.view.lighting, self.method())
     }
 
     /// Switches to `kind`; a job if its shading needs another kernel.

@@ -153,13 +153,13 @@ impl App {
             Some(gpu.device().limits().max_texture_dimension_2d as usize),
         );
         let proxy = self.proxy.clone();
-        let jobs = reload::builder(gpu, move |e| {
+        let jobs = reload::builder(gpu, self.session.wanted(), move |e| {
             let _ = proxy.send_event(Wake::Reload(e));
         });
         let watcher = match &self.session.path {
             Some(path) => {
                 let proxy = self.proxy.clone();
-                match reload::watch(path, move |e| {
+                match reload::watch(path, jobs.clone(), move |e| {
                     let _ = proxy.send_event(Wake::Reload(e));
                 }) {
                     Ok(w) => Some(w),
@@ -493,10 +493,8 @@ impl ApplicationHandler<Wake> for App {
 
     fn user_event(&mut self, _: &ActiveEventLoop, wake: Wake) {
         match wake {
-            Wake::Reload(reload::Event::FileChanged(since)) => {
-                let job = self.session.reload(since);
-                self.send(job);
-            }
+            // The watcher gave the builder the job; the panel says it is compiling.
+            Wake::Reload(reload::Event::FileChanged) => self.session.building = true,
             Wake::Reload(reload::Event::Built(built)) => self.session.adopt(*built),
             Wake::Reload(reload::Event::Unchanged) => self.session.building = false,
             Wake::Reload(reload::Event::Failed(message)) => {
