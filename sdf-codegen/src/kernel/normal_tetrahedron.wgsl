@@ -1,12 +1,18 @@
 //! Quilez's tetrahedron: `sdf_march::shade::gradient_estimate`,
-//! `NormalMethod::Tetrahedron`.
+//! `NormalMethod::Tetrahedron`. The field is called from one place in a loop (see
+//! `normal_central.wgsl`), summing in the CPU's order.
 fn normal(p: vec3<f32>) -> vec3<f32> {
     let h = NORMAL_STEP;
-    let a = vec3<f32>(1.0, -1.0, -1.0);
-    let b = vec3<f32>(-1.0, -1.0, 1.0);
-    let c = vec3<f32>(-1.0, 1.0, -1.0);
-    let e = vec3<f32>(1.0, 1.0, 1.0);
-    let g = vec3<f32>(0.0) + a * field(p + a * h) + b * field(p + b * h) + c * field(p + c * h)
-        + e * field(p + e * h);
+    var corners = array<vec3<f32>, 4>(
+        vec3<f32>(1.0, -1.0, -1.0),
+        vec3<f32>(-1.0, -1.0, 1.0),
+        vec3<f32>(-1.0, 1.0, -1.0),
+        vec3<f32>(1.0, 1.0, 1.0),
+    );
+    var g = vec3<f32>(0.0);
+    for (var i = 0u; i < 4u; i++) {
+        let k = corners[i];
+        g += k * field(p + k * h);
+    }
     return safe_normalize(g);
 }
