@@ -369,3 +369,72 @@ pub fn sampled_evaluations(program: &Program, view: &View) -> f64 {
     }
     total / (nx * ny) as f64
 }
+
+#[cfg(test)]
+mod tests {
+    use std::path::PathBuf;
+
+    use clap::Parser;
+    use sdf_runtime::march::{NormalMethod, Shadows};
+
+    use super::*;
+    use crate::options::load;
+
+    /// What `sdf render` reads of the command line: the scene, the view and the options.
+    #[derive(Parser)]
+    struct RenderLine {
+        scene: Option<PathBuf>,
+        #[arg(long, value_enum)]
+        view: ViewKind,
+        #[command(flatten)]
+        common: Common,
+    }
+
+    fn session(path: &str) -> Session {
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(path);
+        let (name, scene, program) = load(Some(&path)).expect("the example loads");
+        let common = RenderLine::parse_from(["render", "--view", "shaded"]).common;
+        Session::new(name, Some(path), scene, program, &common, ViewKind::Shaded).expect("a view")
+    }
+
+    #[test]
+    fn the_printed_command_line_draws_the_view_that_is_shown() {
+        let mut s = session("../examples/blend.sdf");
+        s.orbit.orbit(37.0, -11.0);
+        s.orbit.pan(5.0, 3.0, s.view.height);
+        s.orbit.zoom(0.7);
+        s.changed();
+        s.nudge_param(3.0);
+        s.kind = ViewKind::Steps;
+        s.view.lighting.normals = NormalMethod::Tetrahedron;
+        s.view.lighting.shadows = Shadows::Soft;
+        s.view.lighting.occlusion = true;
+        s.view.settings.prepass = false;
+        s.view.settings.epsilon = 0.0005;
+        s.compiled = s.wanted();
+        let line = s.command_line();
+        let words: Vec<&str> = line.split_whitespace().skip(1).collect();
+        assert_eq!(words[0], "render", "{line}");
+        let parsed = RenderLine::try_parse_from(&words).unwrap_or_else(|e| panic!("{line}: {e}"));
+        assert_eq!(parsed.view, ViewKind::Steps);
+        let mut view = parsed.common.view(&s.scene, &s.program).expect("a view");
+        view.lighting.shading = parsed.view.shading();
+        assert_eq!(view, s.drawn_view(), "{line}");
+        assert_ne!(view.camera, s.home.camera, "the camera moved");
+        assert_ne!(
+            view.params[0],
+            s.program.params()[0].default,
+            "the parameter moved"
+        );
+    }
+
+    #[test]
+    fn parameters_from_the_keys_stay_in_their_range() {
+        let mut s = session("../examples/blend.sdf");
+        let range = s.program.params()[0].range;
+        s.nudge_param(1e6);
+        assert_eq!(s.param_value(0), range.max);
+        s.nudge_param(-1e6);
+        assert_eq!(s.param_value(0), range.min);
+    }
+}
