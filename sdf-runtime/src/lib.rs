@@ -50,6 +50,8 @@ pub use glam;
 pub use sdf_codegen as codegen;
 pub use sdf_dsl as dsl;
 pub use sdf_march as march;
+/// The wgpu of [`gpu::Gpu::device`], for a caller that draws around the renderer.
+pub use wgpu;
 
 /// The builder API and the evaluators; what `sdf!{}` gives ([`EmbeddedScene`]) and the
 /// parameters' ranges and errors; the GPU ([`Gpu`]) and what a render takes ([`View`], with

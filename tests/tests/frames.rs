@@ -161,3 +161,35 @@ fn frames_timed_back_to_back_each_have_a_time() {
     other.settings.method = Method::Sphere;
     assert!(renderer.picture(&other, Picture::Color).is_err());
 }
+
+/// A caller's own failing call on the device (outside the renderer's error scopes) is
+/// reported by the next call as an error, not a panic, and the renderer goes on.
+#[test]
+fn an_error_of_the_callers_own_wgpu_call_comes_back_as_an_error() {
+    // A device of its own: the error must not reach the other tests' shared one.
+    if gpu().is_none() {
+        return;
+    }
+    let gpu = &Gpu::new().expect("the adapter the other tests use");
+    let (s, program) = scene(include_str!("../../examples/blend.sdf"));
+    let view = View::of_scene(&s, 16, 16);
+    let mut renderer = gpu
+        .renderer(&program, &view.lighting, view.settings.method)
+        .expect("compiles");
+    // MAP_READ may go only with COPY_DST: a validation error.
+    use sdf_runtime::wgpu;
+    let _ = gpu.device().create_buffer(&wgpu::BufferDescriptor {
+        label: Some("invalid"),
+        size: 16,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::STORAGE,
+        mapped_at_creation: false,
+    });
+    let error = renderer
+        .picture(&view, Picture::Color)
+        .expect_err("reported");
+    assert!(error.to_string().contains("usage"), "{error}");
+    assert!(gpu.alive().is_ok(), "reported once");
+    renderer
+        .picture(&view, Picture::Color)
+        .expect("draws again");
+}

@@ -35,6 +35,7 @@ pub fn run(gpu: &'static Gpu, mut session: Session, frames: u32) -> Result<(), F
     let target = texture.create_view(&Default::default());
     session.compile(gpu)?;
     let mut frame_loop = FrameLoop::new(gpu, format);
+    gpu.alive()?;
     let ctx = egui::Context::default();
     ctx.set_fonts(panel::fonts());
     let mut figures = Figures {

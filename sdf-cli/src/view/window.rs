@@ -142,6 +142,7 @@ impl App {
         );
         self.session.compile(gpu)?;
         let frames = FrameLoop::new(gpu, format);
+        gpu.alive()?;
         let ctx = egui::Context::default();
         ctx.set_fonts(panel::fonts());
         let egui = egui_winit::State::new(
@@ -272,6 +273,8 @@ impl App {
         let drawn = live.frames.draw(renderer, &view, picture, &target, paint)?;
         live.window.pre_present_notify();
         live.gpu.queue().present(texture);
+        // The blit's and the panel's own errors (the renderer's come back from `draw`).
+        live.gpu.alive()?;
         self.session.log_new_pipelines();
         live.figures.gpu_ms = drawn.gpu_ms.or(live.figures.gpu_ms);
         let now = Instant::now();

@@ -70,6 +70,9 @@ pub struct Gpu {
     /// The largest storage binding (and buffer) the device allows.
     binding_limit: u64,
     lost: Arc<Mutex<Option<String>>>,
+    /// The first error of a call outside the error scopes (the caller's own use of
+    /// [`Gpu::device`], e.g. a window's passes), reported by the next call.
+    uncaptured: Arc<Mutex<Option<String>>>,
 }
 
 impl Gpu {
@@ -132,6 +135,14 @@ impl Gpu {
                 *lost = Some(format!("{reason:?}: {message}"));
             }
         });
+        // wgpu panics on an error outside every error scope unless a handler takes it.
+        let uncaptured = Arc::new(Mutex::new(None));
+        let record = Arc::clone(&uncaptured);
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            if let Ok(mut first) = record.lock() {
+                first.get_or_insert_with(|| e.to_string());
+            }
+        }));
         Ok(Gpu {
             device,
             queue,
@@ -140,6 +151,7 @@ impl Gpu {
             timestamps,
             binding_limit,
             lost,
+            uncaptured,
         })
     }
 
@@ -168,9 +180,13 @@ impl Gpu {
         self.timestamps
     }
 
-    fn alive(&self) -> Result<(), GpuError> {
-        match self.lost.lock().ok().and_then(|l| l.clone()) {
-            Some(why) => Err(GpuError::DeviceLost(why)),
+    /// An error if the device was lost, or if a call outside the error scopes failed.
+    pub fn alive(&self) -> Result<(), GpuError> {
+        if let Some(why) = self.lost.lock().ok().and_then(|l| l.clone()) {
+            return Err(GpuError::DeviceLost(why));
+        }
+        match self.uncaptured.lock().ok().and_then(|mut u| u.take()) {
+            Some(why) => Err(GpuError::Runtime(why)),
             None => Ok(()),
         }
     }
