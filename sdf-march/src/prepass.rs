@@ -56,11 +56,24 @@ pub fn cone<F: Float>(view: &View, tile: [u32; 2]) -> (F::V3, F) {
 /// Marches the cone from `origin` along `axis` with `spread`: where the tile's rays may start,
 /// and the evaluations spent.
 pub fn start<F: Float>(
+    sdf: impl FnMut(F::V3) -> F,
+    origin: F::V3,
+    axis: F::V3,
+    spread: F,
+    m: &Marching,
+) -> (F, u32) {
+    start_visiting(sdf, origin, axis, spread, m, |_, _| {})
+}
+
+/// [`start`], handing `visit` each sample's field (times the step scale) and `g`, in order:
+/// for the cross-check, which asks how near a tie each stop test was.
+pub fn start_visiting<F: Float>(
     mut sdf: impl FnMut(F::V3) -> F,
     origin: F::V3,
     axis: F::V3,
     spread: F,
     m: &Marching,
+    mut visit: impl FnMut(F, F),
 ) -> (F, u32) {
     let (scale, max_dist) = (F::of(m.step_scale), F::of(m.settings.max_dist));
     let (stop, fall) = (F::of(PREPASS_STOP), F::ONE + spread);
@@ -70,6 +83,7 @@ pub fn start<F: Float>(
         let d = sdf(origin + axis * t) * scale;
         evaluations += 1;
         let g = d - spread * t;
+        visit(d, g);
         if g < stop * d || t > max_dist {
             break;
         }

@@ -98,3 +98,27 @@ fn the_default_method_spends_at_most_half_the_chapters_evaluations() {
         );
     }
 }
+
+/// A tile whose cone stops within a rounding of its stop test is a tie the cross-check names
+/// (`Category::PrepassTie`). On an H100, five rays of `mirrors` at 800 x 600, all of tile
+/// (57, 58), marched two steps more or fewer than the f64 reference: that tile's ninth cone
+/// sample reads `g` within 6e-7 of `PREPASS_STOP f`, so the card's roundings stopped the
+/// cone a step apart from the reference's. Here a CPU render with one such ray's steps
+/// edited stands in for the card.
+#[test]
+fn a_cone_stopped_by_a_rounding_is_an_explained_tie() {
+    use sdf_runtime::check::{Category, cross_check};
+    let scene = sdf_dsl::parse_scene(include_str!("../../examples/mirrors.sdf")).expect("parses");
+    let program = sdf_dsl::lower(&scene.shape).expect("lowers");
+    let view = View::of_scene(&scene, 800, 600);
+    let mut candidate = march::render::<f32>(&program, &view).expect("renders");
+    // A ray of the tile at the tie, and one of a tile whose cone is far from it.
+    let (tie, far) = ((460, 464), (300, 300));
+    for (x, y) in [tie, far] {
+        candidate.pixels[(y * view.width + x) as usize].ray.steps += 2;
+    }
+    let report = cross_check(&program, &view, &candidate, "CPU").expect("checks");
+    assert_eq!(report.category(tie.0, tie.1), Category::PrepassTie);
+    assert_ne!(report.category(far.0, far.1), Category::PrepassTie);
+    assert_eq!(report.prepass_tie, 1);
+}

@@ -14,7 +14,9 @@
 //!   of the step (a rounding then decides between going on and stepping back), or a secant
 //!   step of a refinement is so ill-conditioned that the f32 errors of its two readings move
 //!   it by more than [`REFINE_TIE`] of the refinement's tolerance (a rounding then decides
-//!   where the refinement stops). The
+//!   where the refinement stops), or the pixel's tile's cone pre-pass stopped, or went on,
+//!   within [`PREPASS_TIE`] of its stop test (a rounding then decides where the tile's rays
+//!   start). The
 //!   reference sees only samples, so it tests every forward step longer than the last safe
 //!   radius, a few more than the loop tests (secant and graze steps too).
 //! - **Depth** of a hit must be within the pixel's bound, explained only where the
@@ -71,6 +73,11 @@ pub const OVERLAP_TIE: f64 = 1e-3;
 /// refinement stops: the step is `-d_b Δt / Δd`, and an error `e` in each reading moves it by
 /// up to `|step| (e_a + e_b) / |Δd|`.
 pub const REFINE_TIE: f64 = 0.25;
+/// How near a tie the cone pre-pass's stop test (`g < PREPASS_STOP f`) must be, relative to
+/// `f`, for a rounding to be able to decide it: then the tile's rays may start a cone step
+/// earlier or later (a fused multiply-add on the card suffices), and march a different number
+/// of steps to the same surface.
+pub const PREPASS_TIE: f64 = 1e-3;
 /// The clearances, in hit thresholds, at which a rounding can decide between stopping and
 /// passing.
 const GRAZE_BAND: std::ops::RangeInclusive<f64> = 0.5..=2.0;
@@ -95,6 +102,8 @@ struct Reference {
     overlap_tie: bool,
     /// Some secant step of a refinement was ill-conditioned ([`REFINE_TIE`]).
     refinement_tie: bool,
+    /// The pixel's tile's cone stopped, or went on, within [`PREPASS_TIE`] of its stop test.
+    prepass_tie: bool,
 }
 
 /// Compares `candidate` (a render of `view` of `program` by any backend) with the f64 CPU
@@ -182,6 +191,8 @@ impl PixelCheck<'_, '_> {
             Some(Category::OverlapTie)
         } else if reference.refinement_tie {
             Some(Category::RefinementTie)
+        } else if reference.prepass_tie {
+            Some(Category::PrepassTie)
         } else {
             None
         };
@@ -254,7 +265,18 @@ impl PixelCheck<'_, '_> {
         let view = self.view;
         let marching = self.marching;
         let field = &mut *self.field;
-        let (start, _) = prepass::pixel_start(|p| field.distance(p), view, &marching, x, y);
+        let mut prepass_tie = false;
+        let start = match marching.prepass {
+            true => {
+                let (axis, spread) = prepass::cone::<f64>(view, prepass::tile_of(x, y));
+                let stop = constants::PREPASS_STOP as f64;
+                let margin = |f: f64, g: f64| ((g - stop * f) / f.abs().max(TINY as f64)).abs();
+                let visit = |f, g| prepass_tie |= margin(f, g) < PREPASS_TIE;
+                let sdf = |p| field.distance(p);
+                prepass::start_visiting(sdf, ro, axis, spread, &marching, visit).0
+            }
+            false => 0.0,
+        };
         let mut clearance = f64::INFINITY;
         let mut grazes = Vec::new();
         let refines = marching.settings.method.refines();
@@ -333,6 +355,7 @@ impl PixelCheck<'_, '_> {
             shading_cost: self.field.evaluations - marched,
             overlap_tie,
             refinement_tie,
+            prepass_tie,
         }
     }
 

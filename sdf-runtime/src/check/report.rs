@@ -23,6 +23,10 @@ pub enum Category {
     /// more than [`REFINE_TIE`](super::REFINE_TIE) of the refinement's tolerance, and a
     /// rounding decides where the refinement stops.
     RefinementTie,
+    /// Explained: the pixel's tile's cone pre-pass stopped, or went on, within
+    /// [`PREPASS_TIE`](super::PREPASS_TIE) of its stop test, so a rounding decides where the
+    /// tile's rays start, and they march a different number of steps.
+    PrepassTie,
     /// A non-finite value in the candidate's outputs (never explained).
     NonFinite,
     /// A disagreement the reference does not explain.
@@ -38,6 +42,7 @@ impl Category {
                 | Category::StepBudget
                 | Category::OverlapTie
                 | Category::RefinementTie
+                | Category::PrepassTie
         )
     }
 
@@ -49,6 +54,7 @@ impl Category {
             Category::StepBudget => Some([0, 140, 255]),
             Category::OverlapTie => Some([255, 120, 0]),
             Category::RefinementTie => Some([0, 200, 200]),
+            Category::PrepassTie => Some([160, 90, 255]),
             Category::NonFinite => Some([255, 0, 255]),
             Category::Unexplained => Some([255, 0, 0]),
         }
@@ -100,6 +106,7 @@ pub struct Report {
     pub step_budget: u64,
     pub overlap_tie: u64,
     pub refinement_tie: u64,
+    pub prepass_tie: u64,
     /// Pixels neither agreeing nor explained (non-finite ones included).
     pub unexplained: u64,
     pub non_finite: u64,
@@ -128,6 +135,7 @@ impl Report {
         let (grazing, step_budget) = (count(Category::Grazing), count(Category::StepBudget));
         let overlap_tie = count(Category::OverlapTie);
         let refinement_tie = count(Category::RefinementTie);
+        let prepass_tie = count(Category::PrepassTie);
         let non_finite = count(Category::NonFinite);
         let mut unexplained: Vec<Mismatch> = Vec::new();
         let mut explained: Vec<Mismatch> = Vec::new();
@@ -158,11 +166,12 @@ impl Report {
         Report {
             pixels: verdicts.len() as u64,
             agree: count(Category::Agree),
-            explained: grazing + step_budget + overlap_tie + refinement_tie,
+            explained: grazing + step_budget + overlap_tie + refinement_tie + prepass_tie,
             grazing,
             step_budget,
             overlap_tie,
             refinement_tie,
+            prepass_tie,
             unexplained: count(Category::Unexplained) + non_finite,
             non_finite,
             faults,
@@ -203,7 +212,7 @@ impl Report {
     pub fn summary(&self) -> String {
         let pct = |n: u64| 100.0 * n as f64 / self.pixels.max(1) as f64;
         let mut s = format!(
-            "{} pixels: {} agree, {} explained ({:.2}%: {} grazing, {} near the step budget, {} at an overlap test's tie, {} at an ill-conditioned refinement), {} unexplained ({} non-finite); largest relative depth error {:.2e}\n",
+            "{} pixels: {} agree, {} explained ({:.2}%: {} grazing, {} near the step budget, {} at an overlap test's tie, {} at an ill-conditioned refinement, {} at the pre-pass's tie), {} unexplained ({} non-finite); largest relative depth error {:.2e}\n",
             self.pixels,
             self.agree,
             self.explained,
@@ -212,6 +221,7 @@ impl Report {
             self.step_budget,
             self.overlap_tie,
             self.refinement_tie,
+            self.prepass_tie,
             self.unexplained,
             self.non_finite,
             self.max_depth_rel_err
