@@ -35,6 +35,17 @@ fn skipped() -> bool {
     false
 }
 
+/// Runs `command`, which must succeed; its standard output.
+fn succeeded(command: &mut Command) -> Vec<u8> {
+    let out = command.output().expect("runs");
+    assert!(
+        out.status.success(),
+        "{command:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
 fn temp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("sdf-window-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
@@ -74,17 +85,11 @@ impl Xvfb {
     }
 
     fn tool(&self, program: &str, args: &[&str]) -> Vec<u8> {
-        let out = Command::new(program)
-            .args(args)
-            .env("DISPLAY", &self.display)
-            .output()
-            .expect("runs");
-        assert!(
-            out.status.success(),
-            "{program} {args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        out.stdout
+        succeeded(
+            Command::new(program)
+                .args(args)
+                .env("DISPLAY", &self.display),
+        )
     }
 }
 
@@ -237,10 +242,16 @@ impl<'x> Viewer<'x> {
         self.log().matches("created a pipeline").count()
     }
 
-    fn close(mut self, key: &str) {
-        self.key(key);
+    /// Asks the window to close with `ask`, again each second (see the window manager's
+    /// close below), until the process exits; it must exit 0.
+    fn closes(mut self, ask: impl Fn(&Viewer)) {
         let start = Instant::now();
+        let mut asked = start - Duration::from_secs(1);
         loop {
+            if asked.elapsed() >= Duration::from_secs(1) {
+                ask(&self);
+                asked = Instant::now();
+            }
             if let Some(status) = self.child.try_wait().expect("waits") {
                 assert!(
                     status.success(),
@@ -249,7 +260,11 @@ impl<'x> Viewer<'x> {
                 );
                 return;
             }
-            assert!(start.elapsed() < PATIENCE, "the window did not close");
+            assert!(
+                start.elapsed() < PATIENCE,
+                "the window did not close:\n{}",
+                self.log()
+            );
             std::thread::sleep(Duration::from_millis(50));
         }
     }
@@ -334,18 +349,13 @@ fn render(scene: &Path, extra: &[&str]) -> Vec<u8> {
         "render-{stem}-{}.png",
         extra.join("_").replace(['/', '='], "-")
     ));
-    let run = Command::new(env!("CARGO_BIN_EXE_sdf"))
-        .arg("render")
-        .arg(scene)
-        .args(["--width", &W.to_string(), "--height", &H.to_string(), "-o"])
-        .arg(&out)
-        .args(extra)
-        .output()
-        .expect("runs");
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    succeeded(
+        Command::new(env!("CARGO_BIN_EXE_sdf"))
+            .arg("render")
+            .arg(scene)
+            .args(["--width", &W.to_string(), "--height", &H.to_string(), "-o"])
+            .arg(&out)
+            .args(extra),
     );
     read_png(&out)
 }
@@ -399,27 +409,17 @@ fn the_window_shows_what_render_draws_and_so_does_screenshot() {
         assert!(start.elapsed() < PATIENCE, "no command line printed");
         std::thread::sleep(Duration::from_millis(50));
     }
-    viewer.close("Escape");
+    viewer.closes(|v| v.key("Escape"));
 
     let shot = temp("shot.png");
-    let run = Command::new(env!("CARGO_BIN_EXE_sdf"))
-        .arg("view")
-        .arg(&scene)
-        .args([
-            "--width",
-            &W.to_string(),
-            "--height",
-            &H.to_string(),
-            "--screenshot",
-        ])
-        .arg(&shot)
-        .env("DISPLAY", &x.display)
-        .output()
-        .expect("runs");
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    succeeded(
+        Command::new(env!("CARGO_BIN_EXE_sdf"))
+            .arg("view")
+            .arg(&scene)
+            .args(["--width", &W.to_string(), "--height", &H.to_string()])
+            .arg("--screenshot")
+            .arg(&shot)
+            .env("DISPLAY", &x.display),
     );
     assert!(matches(&read_png(&shot), &expected));
 }
@@ -468,24 +468,10 @@ fn saves_reload_errors_keep_the_picture_and_parameters_compile_nothing() {
     // The window closed as a window manager closes it: exit 0. (About one request in ten
     // under Xvfb and lavapipe stays unread until the next X event, which a desktop always
     // brings soon; here the request is sent again each second.)
-    let start = Instant::now();
-    let mut sent = start - Duration::from_secs(1);
-    loop {
-        if sent.elapsed() >= Duration::from_secs(1) {
-            close_as_a_window_manager_does(&x.display, viewer.window.parse().expect("a window id"));
-            sent = Instant::now();
-        }
-        if let Some(status) = viewer.child.try_wait().expect("waits") {
-            assert!(status.success(), "{status}:\n{}", viewer.log());
-            break;
-        }
-        assert!(
-            start.elapsed() < PATIENCE,
-            "the window did not close:\n{}",
-            viewer.log()
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    let display = x.display.clone();
+    viewer.closes(|v| {
+        close_as_a_window_manager_does(&display, v.window.parse().expect("a window id"))
+    });
 }
 
 #[test]

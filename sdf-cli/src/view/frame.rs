@@ -5,8 +5,6 @@
 use sdf_runtime::gpu::{Drawn, Gpu, GpuError, Renderer};
 use sdf_runtime::march::{Picture, View};
 
-use crate::Failure;
-
 /// The panel's shapes for one frame, tessellated.
 pub struct PanelPaint {
     pub jobs: Vec<egui::ClippedPrimitive>,
@@ -175,15 +173,4 @@ impl FrameLoop {
         }
         Ok(drawn)
     }
-}
-
-/// Waits for a frame's submission to finish.
-pub fn wait(gpu: &Gpu, submission: wgpu::SubmissionIndex) -> Result<(), Failure> {
-    gpu.device()
-        .poll(wgpu::PollType::Wait {
-            submission_index: Some(submission),
-            timeout: None,
-        })
-        .map(|_| ())
-        .map_err(|e| Failure::runtime(format!("the GPU did not finish a frame: {e}")))
 }

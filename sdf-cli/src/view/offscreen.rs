@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use sdf_runtime::gpu::Gpu;
 
-use super::frame::{FrameLoop, PanelPaint, wait};
+use super::frame::{FrameLoop, PanelPaint};
 use super::panel::{self, Figures};
 use super::session::Session;
 use crate::Failure;
@@ -71,7 +71,7 @@ pub fn run(gpu: &'static Gpu, mut session: Session, frames: u32) -> Result<(), F
         let start = Instant::now();
         for _ in 0..frames {
             if in_flight.len() == IN_FLIGHT {
-                wait(gpu, in_flight.pop_front().expect("in flight"))?;
+                gpu.wait_for(in_flight.pop_front().expect("in flight"))?;
             }
             let drawn = frame(&mut session, &mut figures)?;
             figures.gpu_ms = drawn.gpu_ms;
@@ -81,7 +81,7 @@ pub fn run(gpu: &'static Gpu, mut session: Session, frames: u32) -> Result<(), F
             in_flight.push_back(drawn.submission);
         }
         while let Some(s) = in_flight.pop_front() {
-            wait(gpu, s)?;
+            gpu.wait_for(s)?;
         }
         let seconds = start.elapsed().as_secs_f64();
         figures.fps = Some(frames as f64 / seconds);

@@ -13,7 +13,7 @@ use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
 use super::Wake;
-use super::frame::{FrameLoop, PanelPaint, wait};
+use super::frame::{FrameLoop, PanelPaint};
 use super::panel::{self, Action, Figures};
 use super::reload::{self, Job};
 use super::session::{Session, sampled_evaluations};
@@ -287,19 +287,19 @@ impl App {
         {
             live.figures.fps = Some((n - 1) as f64 / now.duration_since(*first).as_secs_f64());
         }
-        if let Some(opened) = live.opened.take() {
-            wait(live.gpu, drawn.submission.clone())?;
-            eprintln!(
-                "sdf view: first frame drawn, {:.0} ms after the window was asked for",
-                opened.elapsed().as_secs_f64() * 1e3
-            );
+        // The first frame and a reload's are timed to their end on the GPU.
+        let (opened, saved) = (live.opened.take(), self.session.reload_since.take());
+        if opened.is_some() || saved.is_some() {
+            live.gpu.wait_for(drawn.submission.clone())?;
         }
-        if let Some(since) = self.session.reload_since.take() {
-            wait(live.gpu, drawn.submission.clone())?;
-            eprintln!(
-                "sdf view: reloaded: from the save to the new picture {:.0} ms",
-                since.elapsed().as_secs_f64() * 1e3
-            );
+        let ms = |since: Instant| since.elapsed().as_secs_f64() * 1e3;
+        if let Some(opened) = opened {
+            let ms = ms(opened);
+            eprintln!("sdf view: first frame drawn, {ms:.0} ms after the window was asked for");
+        }
+        if let Some(saved) = saved {
+            let ms = ms(saved);
+            eprintln!("sdf view: reloaded: from the save to the new picture {ms:.0} ms");
         }
         if !live.sampling && self.session.sampled_evaluations.is_none() {
             live.sampling = true;
@@ -311,7 +311,7 @@ impl App {
             });
         }
         if let Some(path) = self.screenshot.take() {
-            wait(live.gpu, drawn.submission)?;
+            live.gpu.wait_for(drawn.submission)?;
             self.save(&path)?;
             event_loop.exit();
             return Ok(());

@@ -211,8 +211,20 @@ impl Gpu {
 
     /// Waits for the queue to finish.
     fn wait(&self) -> Result<(), GpuError> {
+        self.poll_until(None)
+    }
+
+    /// Waits for `submission` to finish (a frame that [`Renderer::draw`] submitted).
+    pub fn wait_for(&self, submission: wgpu::SubmissionIndex) -> Result<(), GpuError> {
+        self.poll_until(Some(submission))
+    }
+
+    fn poll_until(&self, submission: Option<wgpu::SubmissionIndex>) -> Result<(), GpuError> {
         self.device
-            .poll(wgpu::PollType::wait_indefinitely())
+            .poll(wgpu::PollType::Wait {
+                submission_index: submission,
+                timeout: None,
+            })
             .map_err(|e| GpuError::Runtime(e.to_string()))?;
         self.alive()
     }
