@@ -5,11 +5,10 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use sdf_runtime::dsl::{Program, Scene};
+use sdf_runtime::dsl::{Camera, Program, Scene};
 use sdf_runtime::gpu::{Gpu, GpuError, Output, Renderer};
 use sdf_runtime::march::{self, Lighting, Method, Picture, Trace, View};
 
-use super::camera::Orbit;
 use super::reload::{Built, Job, Source};
 use crate::Failure;
 use crate::options::Common;
@@ -39,9 +38,9 @@ pub struct Session {
     pub pipelines_logged: usize,
     pub view: View,
     pub kind: ViewKind,
-    pub orbit: Orbit,
+
     /// The camera the window started with (key `r` returns to it).
-    pub home: Orbit,
+    pub home: Camera,
     /// The parameter the keys `-` and `=` change.
     pub selected: usize,
     pub traced: Option<Traced>,
@@ -67,7 +66,6 @@ impl Session {
     ) -> Result<Session, Failure> {
         let mut view = common.view(&scene, &program)?;
         view.lighting.shading = kind.shading();
-        let orbit = Orbit::new(view.camera);
         Ok(Session {
             name,
             path,
@@ -75,11 +73,10 @@ impl Session {
             program,
             renderer: None,
             compiled: (view.lighting, view.settings.method),
+            home: view.camera,
             pipelines_logged: 0,
             view,
             kind,
-            orbit,
-            home: orbit,
             selected: 0,
             traced: None,
             error: None,
@@ -146,7 +143,6 @@ impl Session {
 
     /// The camera, parameters or picture changed: the figures are stale.
     pub fn changed(&mut self) {
-        self.view.camera = self.orbit.camera;
         self.generation += 1;
         self.sampled_evaluations = None;
     }
@@ -379,6 +375,7 @@ mod tests {
 
     use super::*;
     use crate::options::load;
+    use crate::view::camera::Orbit;
 
     /// What `sdf render` reads of the command line: the scene, the view and the options.
     #[derive(Parser)]
@@ -400,9 +397,10 @@ mod tests {
     #[test]
     fn the_printed_command_line_draws_the_view_that_is_shown() {
         let mut s = session("../examples/blend.sdf");
-        s.orbit.orbit(37.0, -11.0);
-        s.orbit.pan(5.0, 3.0, s.view.height);
-        s.orbit.zoom(0.7);
+        let height = s.view.height;
+        s.view.camera.orbit(37.0, -11.0);
+        s.view.camera.pan(5.0, 3.0, height);
+        s.view.camera.zoom(0.7);
         s.changed();
         s.nudge_param(3.0);
         s.kind = ViewKind::Steps;
@@ -420,7 +418,7 @@ mod tests {
         let mut view = parsed.common.view(&s.scene, &s.program).expect("a view");
         view.lighting.shading = parsed.view.shading();
         assert_eq!(view, s.drawn_view(), "{line}");
-        assert_ne!(view.camera, s.home.camera, "the camera moved");
+        assert_ne!(view.camera, s.home, "the camera moved");
         assert_ne!(
             view.params[0],
             s.program.params()[0].default,

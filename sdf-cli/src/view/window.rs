@@ -13,6 +13,7 @@ use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
 use super::Wake;
+use super::camera::Orbit;
 use super::frame::{FrameLoop, PanelPaint};
 use super::panel::{self, Action, Figures};
 use super::reload::{self, Job};
@@ -399,7 +400,7 @@ impl App {
                 None
             }
             Key::Character("r") => {
-                self.session.orbit = self.session.home;
+                self.session.view.camera = self.session.home;
                 self.session.changed();
                 None
             }
@@ -442,8 +443,11 @@ impl App {
                     }
                     if *moved {
                         match button {
-                            MouseButton::Left => session.orbit.orbit(dx as f32, dy as f32),
-                            _ => session.orbit.pan(dx as f32, dy as f32, session.view.height),
+                            MouseButton::Left => session.view.camera.orbit(dx as f32, dy as f32),
+                            _ => {
+                                let height = session.view.height;
+                                session.view.camera.pan(dx as f32, dy as f32, height)
+                            }
                         }
                         session.changed();
                         live.window.request_redraw();
@@ -471,7 +475,7 @@ impl App {
                     MouseScrollDelta::LineDelta(_, y) => y,
                     MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
                 };
-                session.orbit.zoom(lines);
+                session.view.camera.zoom(lines);
                 session.changed();
                 live.window.request_redraw();
             }
