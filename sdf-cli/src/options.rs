@@ -72,6 +72,10 @@ pub struct Common {
     /// (one cone per 8 x 8 pixels, marched first; the chapter's loop never has it).
     #[arg(long)]
     pub no_prepass: bool,
+    /// Evaluate every primitive at every step: no pruning of unions by their members'
+    /// bounds (the pictures are the same bit for bit; for comparisons).
+    #[arg(long)]
+    pub no_prune: bool,
     /// The step budget of a ray (1 to 1000000).
     #[arg(long, default_value_t = 100, allow_negative_numbers = true,
           value_parser = clap::value_parser!(u32).range(1..=i64::from(march::MAX_STEPS)))]
@@ -181,6 +185,7 @@ impl Common {
                 max_dist: self.max_dist,
                 method,
                 prepass: !self.no_prepass,
+                prune: !self.no_prune,
             },
             lighting: Lighting {
                 normals: match self.normals {

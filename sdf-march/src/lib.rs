@@ -166,11 +166,21 @@ pub struct Render<F: Float = f32> {
     /// The evaluations of the cone pre-pass, which the pixels share (not in their own
     /// counts).
     pub prepass_evaluations: u64,
+    /// Primitive evaluations of the whole render, the pre-pass's included: every primitive
+    /// formula and every bound test that ran.
+    pub primitive_evaluations: u64,
+    /// Whether the field was evaluated pruned (the scene has groups and the settings allow).
+    pub pruned: bool,
 }
 
 impl<F: Float> Render<F> {
     pub fn pixel(&self, x: u32, y: u32) -> &Pixel<F> {
         &self.pixels[(y * self.width + x) as usize]
+    }
+
+    /// Mean primitive evaluations per pixel, the pre-pass's shared out.
+    pub fn primitive_evaluations_per_pixel(&self) -> f64 {
+        self.primitive_evaluations as f64 / self.pixels.len().max(1) as f64
     }
 
     /// Mean evaluations per pixel, the pre-pass's shared out.

@@ -1,5 +1,7 @@
 //! Rendering and tracing on the CPU, rows in parallel.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use rayon::prelude::*;
 
 use super::shade::shade;
@@ -18,11 +20,18 @@ pub struct Tapes {
 }
 
 impl Tapes {
-    pub fn new(program: &Program) -> Tapes {
+    /// The tapes of `program`, pruned if `prune` says so and it has groups.
+    pub fn new(program: &Program, prune: bool) -> Tapes {
+        let tape = if prune { Tape::new } else { Tape::unpruned };
         Tapes {
-            distance: Tape::new(program, Wanted::Distance),
-            colored: Tape::new(program, Wanted::DistanceAndColor),
+            distance: tape(program, Wanted::Distance),
+            colored: tape(program, Wanted::DistanceAndColor),
         }
+    }
+
+    /// Whether the tapes prune.
+    pub fn is_pruned(&self) -> bool {
+        self.distance.is_pruned()
     }
 
     pub fn field<F: Float>(&self, params: &[f32]) -> Field<'_, F> {
@@ -58,6 +67,14 @@ impl<F: Float> Field<'_, F> {
             .map_or(F::splat(F::ONE), |[r, g, b]| F::vec(r, g, b))
     }
 
+    /// Primitive evaluations so far: every primitive formula and every bound test that ran,
+    /// in all three evaluators.
+    pub fn primitive_evaluations(&self) -> u64 {
+        self.distance.primitive_evaluations
+            + self.colored.primitive_evaluations
+            + self.gradient.primitive_evaluations
+    }
+
     /// The gradient at `p`, by forward-mode differentiation.
     pub fn gradient(&mut self, p: F::V3) -> F::V3 {
         self.evaluations += 1;
@@ -78,11 +95,12 @@ pub fn render_with_progress<F: Float>(
     row_done: &(dyn Fn() + Sync),
 ) -> Result<Render<F>, ViewError> {
     view.validate_for(program)?;
-    let tapes = Tapes::new(program);
+    let tapes = Tapes::new(program, view.settings.prune);
     let marching = Marching::new(program, view);
     let (w, h) = (view.width, view.height);
     let starts = tile_starts::<F>(&tapes, view, &marching);
     let [across, _] = prepass::tiles(w, h);
+    let primitive_evaluations = AtomicU64::new(starts.primitive_evaluations);
     let pixels = (0..h)
         .into_par_iter()
         .flat_map_iter(|y| {
@@ -90,10 +108,11 @@ pub fn render_with_progress<F: Float>(
             let row: Vec<_> = (0..w)
                 .map(|x| {
                     let [tx, ty] = prepass::tile_of(x, y);
-                    let start = starts.get((ty * across + tx) as usize).map(|s| s.0);
+                    let start = starts.tiles.get((ty * across + tx) as usize).map(|s| s.0);
                     pixel_from(&mut field, view, &marching, x, y, start.unwrap_or(F::ZERO))
                 })
                 .collect();
+            primitive_evaluations.fetch_add(field.primitive_evaluations(), Ordering::Relaxed);
             row_done();
             row
         })
@@ -102,30 +121,49 @@ pub fn render_with_progress<F: Float>(
         width: w,
         height: h,
         pixels,
-        prepass_evaluations: starts.iter().map(|s| s.1 as u64).sum(),
+        prepass_evaluations: starts.tiles.iter().map(|s| s.1 as u64).sum(),
+        primitive_evaluations: primitive_evaluations.into_inner(),
+        pruned: tapes.is_pruned(),
     })
+}
+
+/// Where each tile's rays start and what its cone spent, tiles row by row, and the primitive
+/// evaluations of all the cones.
+struct TileStarts<F> {
+    tiles: Vec<(F, u32)>,
+    primitive_evaluations: u64,
 }
 
 /// The cone pre-pass: where each tile's rays start and what its cone spent, tiles row by row
 /// (none where `marching` has no pre-pass).
-fn tile_starts<F: Float>(tapes: &Tapes, view: &View, marching: &Marching) -> Vec<(F, u32)> {
+fn tile_starts<F: Float>(tapes: &Tapes, view: &View, marching: &Marching) -> TileStarts<F> {
     if !marching.prepass {
-        return Vec::new();
+        return TileStarts {
+            tiles: Vec::new(),
+            primitive_evaluations: 0,
+        };
     }
     let [across, down] = prepass::tiles(view.width, view.height);
     let origin = F::from_vec3(view.camera.position);
-    (0..down)
+    let primitive_evaluations = AtomicU64::new(0);
+    let tiles = (0..down)
         .into_par_iter()
         .flat_map_iter(|ty| {
             let mut field = tapes.field::<F>(&view.params);
-            (0..across)
+            let row = (0..across)
                 .map(|tx| {
                     let (axis, spread) = prepass::cone::<F>(view, [tx, ty]);
                     prepass::start(|p| field.distance(p), origin, axis, spread, marching)
                 })
-                .collect::<Vec<_>>()
+                .collect::<Vec<_>>();
+            primitive_evaluations.fetch_add(field.primitive_evaluations(), Ordering::Relaxed);
+            row
         })
-        .collect()
+        .collect();
+    TileStarts {
+        tiles,
+        primitive_evaluations: primitive_evaluations.into_inner(),
+    }
 }
 
 /// One pixel, as the kernel computes it: its tile's cone first, if `marching` has the
@@ -177,7 +215,7 @@ pub fn trace_pixel<F: Float>(
     view.check_pixel(x, y)?;
     let rd = ray_dir(pixel_uv::<F>(x, y, view.width, view.height), &view.camera);
     let origin = F::from_vec3(view.camera.position);
-    let tapes = Tapes::new(program);
+    let tapes = Tapes::new(program, view.settings.prune);
     let marching = Marching::new(program, view);
     let mut field = tapes.field::<F>(&view.params);
     let (start, _) = prepass::pixel_start(|p| field.distance(p), view, &marching, x, y);
@@ -187,7 +225,7 @@ pub fn trace_pixel<F: Float>(
 /// The whole march of the ray from `origin` along `dir` (normalised by the caller), with the
 /// settings and parameters of `view`, from t = 0 (a ray of no tile has no pre-pass).
 pub fn trace<F: Float>(program: &Program, origin: F::V3, dir: F::V3, view: &View) -> Trace<F> {
-    let tapes = Tapes::new(program);
+    let tapes = Tapes::new(program, view.settings.prune);
     let mut field = tapes.field::<F>(&view.params);
     trace_from(
         &mut field,

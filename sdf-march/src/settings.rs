@@ -60,6 +60,9 @@ pub struct MarchSettings {
     /// Whether the over-relaxed methods start every ray where its tile's cone pre-pass
     /// reached safely ([`crate::cone`]); the chapter's loop never does.
     pub prepass: bool,
+    /// Whether unions of many members are evaluated pruned, from the members their bounds
+    /// cannot rule out ([`sdf_dsl::program::group`]): the same result bit for bit, cheaper.
+    pub prune: bool,
 }
 
 impl Default for MarchSettings {
@@ -70,6 +73,7 @@ impl Default for MarchSettings {
             max_dist: 100.0,
             method: Method::default(),
             prepass: true,
+            prune: true,
         }
     }
 }

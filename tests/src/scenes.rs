@@ -60,6 +60,68 @@ pub fn generated(nodes: usize) -> String {
     objects.join(" |\n")
 }
 
+/// The grid of `scripts/grid`, built with the builder API: `n` spheres and boxes
+/// (alternating) on a square grid of unit spacing over a floor, with the camera that script
+/// writes (so that the grid fills the view).
+pub fn grid(n: usize) -> sdf_dsl::Scene {
+    use sdf_dsl::prelude::*;
+    let side = (n as f64).sqrt().ceil() as usize;
+    let half = (side.max(1) - 1) as f32 / 2.0;
+    let cell = |i: usize| {
+        let (x, z) = ((i % side) as f32 - half, (i / side) as f32 - half);
+        let shape = if i.is_multiple_of(2) {
+            sphere(0.35)
+        } else {
+            box3(vec3(0.3, 0.3, 0.3))
+        };
+        shape.translate(vec3(x, 0.0, z))
+    };
+    let shape = union_all((0..n).map(cell)) | plane(vec3(0.0, 1.0, 0.0), 0.35);
+    sdf_dsl::Scene {
+        shape,
+        camera: Some(Camera {
+            position: glam::Vec3::new(0.0, half * 1.2 + 2.0, -(half * 1.6 + 3.0)),
+            look_at: glam::Vec3::ZERO,
+            zoom: 1.2,
+        }),
+        light: None,
+    }
+}
+
+/// A molecule: `n` spheres of radii 0.3 to 0.5 along a random walk (steps of 0.6), each of
+/// its own colour, joined by a chain of `n - 1` smooth unions of radius 0.3, with a camera
+/// that frames it.
+pub fn molecule(n: usize, seed: u64) -> sdf_dsl::Scene {
+    use sdf_dsl::prelude::*;
+    let mut rng = crate::rng::Rng::new(seed);
+    let mut at = glam::DVec3::ZERO;
+    let mut atoms = Vec::with_capacity(n);
+    let (mut lo, mut hi) = (glam::DVec3::ZERO, glam::DVec3::ZERO);
+    for _ in 0..n {
+        let r = rng.range(0.3, 0.5) as f32;
+        let c = at.as_vec3();
+        let colour = vec3(
+            rng.range(0.2, 1.0) as f32,
+            rng.range(0.2, 1.0) as f32,
+            rng.range(0.2, 1.0) as f32,
+        );
+        atoms.push(sphere(r).color(colour).translate(vec3(c.x, c.y, c.z)));
+        (lo, hi) = (lo.min(at), hi.max(at));
+        at += rng.direction() * 0.6;
+    }
+    let centre = ((lo + hi) * 0.5).as_vec3();
+    let size = (hi - lo).max_element() as f32 + 2.0;
+    sdf_dsl::Scene {
+        shape: smooth_union_all(0.3, atoms),
+        camera: Some(Camera {
+            position: centre + glam::Vec3::new(0.3, 0.5, -1.0).normalize() * size * 1.3,
+            look_at: centre,
+            zoom: 1.0,
+        }),
+        light: None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     #[test]

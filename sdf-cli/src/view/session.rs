@@ -348,7 +348,7 @@ fn shell_word(word: &str) -> String {
 /// pixel's own, and its share of its tile's cone.
 pub fn sampled_evaluations(program: &Program, view: &View) -> f64 {
     use march::{Marching, Tapes, constants::PREPASS_TILE, prepass};
-    let tapes = Tapes::new(program);
+    let tapes = Tapes::new(program, view.settings.prune);
     let marching = Marching::new(program, view);
     let mut field = tapes.field::<f32>(&view.params);
     let (nx, ny) = (16u32, 12u32);

@@ -34,6 +34,15 @@ pub trait Lane: Copy + Send + Sync + std::fmt::Debug + 'static {
     fn sign(self) -> Self;
     fn lt(self, o: Self) -> Self::Bool;
     fn select(cond: Self::Bool, if_true: Self, if_false: Self) -> Self;
+
+    /// Whether a value is one number (f32, f64, or a dual number's value), so that a union
+    /// may be pruned by comparing values: not intervals or error bounds, which evaluate every
+    /// member.
+    const ORDERED: bool = false;
+    /// The number, exactly, for an [`ORDERED`](Lane::ORDERED) lane.
+    fn value(self) -> f64 {
+        f64::NAN
+    }
 }
 
 /// The plain floating-point types (f32 and f64), on which [`Dual`](super::Dual) is built.
@@ -129,6 +138,11 @@ macro_rules! real_lane {
             #[inline]
             fn select(cond: bool, if_true: $t, if_false: $t) -> $t {
                 if cond { if_true } else { if_false }
+            }
+            const ORDERED: bool = true;
+            #[inline]
+            fn value(self) -> f64 {
+                self as f64
             }
         }
 

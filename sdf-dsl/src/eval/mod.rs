@@ -8,6 +8,7 @@ mod bound;
 mod dual;
 mod interval;
 mod lane;
+mod pruned;
 
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
@@ -127,16 +128,27 @@ pub enum Wanted {
 
 /// A Program prepared for evaluation: only the instructions the chosen outputs need, with the
 /// lane counts that the interpreter needs precomputed.
+///
+/// A Program with groups ([`crate::program::group`]) is evaluated pruned on the lanes that
+/// allow it, with the unpruned result bit for bit; [`Tape::unpruned`] never prunes.
 #[derive(Clone, Debug)]
 pub struct Tape {
     program: Program,
     roots: Vec<Id>,
     widths: Vec<(u8, u8)>,
     param_defaults: Vec<f32>,
+    pruning: Option<pruned::Pruning>,
 }
 
 impl Tape {
     pub fn new(program: &Program, wanted: Wanted) -> Tape {
+        let mut tape = Tape::unpruned(program, wanted);
+        tape.pruning = pruned::Pruning::new(&tape.program, &tape.roots);
+        tape
+    }
+
+    /// A tape that evaluates every instruction of the Program, groups or not.
+    pub fn unpruned(program: &Program, wanted: Wanted) -> Tape {
         let out = program.outputs();
         let roots = match wanted {
             Wanted::Distance => vec![out.distance],
@@ -157,7 +169,13 @@ impl Tape {
             roots,
             widths,
             param_defaults,
+            pruning: None,
         }
+    }
+
+    /// Whether evaluations on ordered lanes are pruned.
+    pub fn is_pruned(&self) -> bool {
+        self.pruning.is_some()
     }
 
     /// Distance only.
@@ -197,6 +215,8 @@ impl Tape {
             slots: vec![[zero; 3]; self.program.len()],
             bools: vec![T::truth(false); self.program.len()],
             params,
+            scratch: pruned::Scratch::new(self.pruning.as_ref()),
+            primitive_evaluations: 0,
         }
     }
 
@@ -218,31 +238,41 @@ pub struct Evaluator<'t, T: Lane> {
     slots: Vec<Lanes<T>>,
     bools: Vec<T::Bool>,
     params: Vec<T>,
+    scratch: pruned::Scratch<T>,
+    /// Primitive evaluations so far: every primitive formula and every bound test that ran.
+    pub primitive_evaluations: u64,
 }
 
 impl<T: Lane> Evaluator<'_, T> {
     /// Runs the tape at `point` and returns the lanes of each output.
     pub fn eval(&mut self, point: Lanes<T>) -> impl Iterator<Item = Lanes<T>> + '_ {
-        let program = &self.tape.program;
-        for (i, &inst) in program.insts().iter().enumerate() {
-            let (width, arg_width) = self.tape.widths[i];
-            let slots = &self.slots;
-            let bools = &self.bools;
-            let value = apply(
-                inst,
-                width as usize,
-                arg_width as usize,
-                |a| slots[a.index()],
-                |a| bools[a.index()],
-                &point,
-                &self.params,
-            );
-            match value {
-                Value::Num(v) => self.slots[i] = v,
-                Value::Bool(b) => self.bools[i] = b,
+        let tape = self.tape;
+        match &tape.pruning {
+            Some(pruning) if T::ORDERED => {
+                self.primitive_evaluations += pruning.run(
+                    tape,
+                    &point,
+                    &self.params,
+                    &mut self.slots,
+                    &mut self.bools,
+                    &mut self.scratch,
+                );
+            }
+            _ => {
+                for i in 0..tape.len() {
+                    pruned::exec(
+                        tape,
+                        i,
+                        &point,
+                        &self.params,
+                        &mut self.slots,
+                        &mut self.bools,
+                    );
+                }
+                self.primitive_evaluations += tape.program.primitives();
             }
         }
-        self.tape.roots.iter().map(|r| self.slots[r.index()])
+        tape.roots.iter().map(|r| self.slots[r.index()])
     }
 
     /// The first output (the distance).

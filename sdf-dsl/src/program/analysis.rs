@@ -170,6 +170,8 @@ pub struct ShapeInfo {
     /// Outside `aabb`, the field is at least `growth` times the distance to it: 1 for an exact
     /// field, less for some bounds (see the module notes).
     pub growth: f64,
+    /// The primitives the shape evaluates (its leaves in the shape tree).
+    pub primitives: u32,
 }
 
 impl ShapeInfo {
@@ -184,6 +186,7 @@ impl ShapeInfo {
             aabb,
             symmetric,
             growth: 1.0,
+            primitives: 1,
         }
     }
 
@@ -225,6 +228,7 @@ impl ShapeInfo {
             aabb,
             symmetric: [0, 1, 2].map(|i| children.iter().all(|c| c.symmetric[i])),
             growth: children.iter().map(|c| c.growth).fold(1.0, f64::min),
+            primitives: children.iter().map(|c| c.primitives).sum(),
         }
         .settle()
     }

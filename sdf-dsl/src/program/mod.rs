@@ -9,11 +9,13 @@ mod analysis;
 mod builder;
 mod display;
 mod expr;
+pub mod group;
 mod lower;
 
 use std::fmt;
 
 pub use analysis::{Aabb, Exactness, ShapeInfo};
+pub use group::Group;
 pub use lower::{LowerError, LowerErrorKind, lower};
 
 /// Index of an instruction (and of the value it produces) in a [`Program`].
@@ -223,6 +225,8 @@ pub struct Program {
     outputs: Outputs,
     /// Analysis results for the distance value of every shape node, in lowering order.
     shapes: Vec<(Id, ShapeInfo)>,
+    /// The unions an evaluator may prune, none inside another's members.
+    groups: Vec<Group>,
 }
 
 impl Program {
@@ -268,6 +272,14 @@ impl Program {
     /// What the analyses found for each shape node: its distance value and its info.
     pub fn shape_infos(&self) -> &[(Id, ShapeInfo)] {
         &self.shapes
+    }
+    /// The unions an evaluator may prune ([`group`]).
+    pub fn groups(&self) -> &[Group] {
+        &self.groups
+    }
+    /// The primitives the scene evaluates at every point, unpruned.
+    pub fn primitives(&self) -> u64 {
+        self.info().primitives as u64
     }
 
     /// The value of a constant instruction.
@@ -331,12 +343,24 @@ impl Program {
         if shapes.is_empty() || shapes.last().map(|s| s.0) != Some(outputs.distance) {
             shapes.push((outputs.distance, self.info().clone()));
         }
+        let groups = self
+            .groups
+            .iter()
+            .filter(|g| live[g.distance.index()] && live[g.point.index()])
+            .map(|g| Group {
+                point: map(g.point),
+                distance: map(g.distance),
+                color: g.color.filter(|c| live[c.index()]).map(map),
+                ..g.clone()
+            })
+            .collect();
         let program = Program {
             insts,
             types,
             params: self.params.clone(),
             outputs,
             shapes,
+            groups,
         };
         (program, new_roots)
     }

@@ -119,7 +119,7 @@ pub fn cross_check(
         let (w, h) = (candidate.width, candidate.height);
         return Err(ViewError::RenderSize(w, h, view.width, view.height));
     }
-    let tapes = Tapes::new(program);
+    let tapes = Tapes::new(program, view.settings.prune);
     let bounded = Tape::distance(program);
     let marching = Marching::new(program, view);
     let (w, h) = (view.width, view.height);

@@ -291,12 +291,17 @@ impl Renderer<'_> {
             }
             None => 0,
         };
+        // The kernel evaluates every primitive at every evaluation.
+        let primitives = self.compiled.as_ref().map_or(0, |c| c.2.primitives());
+        let evaluations: u64 = pixels.iter().map(|p| p.evaluations as u64).sum();
         Ok(GpuRender {
             render: Render {
                 width: w,
                 height: h,
                 pixels,
                 prepass_evaluations,
+                primitive_evaluations: (evaluations + prepass_evaluations) * primitives,
+                pruned: false,
             },
             adapter: gpu.adapter.clone(),
             timing: Timing {

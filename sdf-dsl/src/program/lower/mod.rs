@@ -6,6 +6,7 @@
 //! up. Arguments are checked as they are lowered, and every error carries the span of the
 //! text (or Rust call) that caused it.
 
+mod groups;
 mod operations;
 mod primitives;
 
@@ -67,11 +68,13 @@ pub fn lower(shape: &Shape) -> Result<Program, LowerError> {
         params: HashMap::default(),
         memo: HashMap::default(),
         infos: Vec::new(),
+        groups: groups::Groups::default(),
     };
     let root = l.shape(shape)?;
     let infos = std::mem::take(&mut l.infos);
+    let found = std::mem::take(&mut l.groups);
     let builder = cx.builder.into_inner();
-    let program = Program {
+    let mut program = Program {
         insts: builder.insts,
         types: builder.types,
         params: builder.params,
@@ -84,7 +87,9 @@ pub fn lower(shape: &Shape) -> Result<Program, LowerError> {
             s.push((root.dist, root.info));
             s
         },
+        groups: Vec::new(),
     };
+    program.groups = found.finish(&program);
     let (program, _) = program.slice(&[root.dist, root.color]);
     Ok(program)
 }
@@ -107,6 +112,7 @@ struct Lowerer<'c> {
     params: HashMap<String, (u32, f32, ParamRange)>,
     memo: HashMap<(usize, Id), Lowered>,
     infos: Vec<(Id, ShapeInfo)>,
+    groups: groups::Groups,
 }
 
 impl<'c> Lowerer<'c> {

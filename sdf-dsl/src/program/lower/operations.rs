@@ -3,10 +3,10 @@
 
 use glam::DVec3;
 
-use super::super::Id;
 use super::super::analysis::{Aabb, Exactness, ShapeInfo};
 use super::super::analysis::{hull_all, intersect_all};
 use super::super::expr::{Cx, E};
+use super::super::{Id, Inst, Outputs, Program};
 use super::{LowerError, LowerErrorKind, Lowered, Lowerer, error, magnitude, magnitudes, range3};
 use crate::shape::{Shape, ShapeOp};
 
@@ -171,7 +171,11 @@ impl<'c> Lowerer<'c> {
                 if !union {
                     info.growth /= (kids.len() as f64).sqrt();
                 }
-                lowered(dist, color, info)
+                let out = lowered(dist, color, info);
+                if union {
+                    self.groups.union(p.id, kids, &out);
+                }
+                out
             }
             Subtract => {
                 let nb = -d(1);
@@ -196,7 +200,12 @@ impl<'c> Lowerer<'c> {
                     SmoothUnion { .. } => {
                         info.aabb = hull_all(boxes());
                         info.aabb = info.offset_box(kv.hi / 4.0);
-                        smooth_min(k, a, b, c(0), c(1))
+                        let (dist, color) = smooth_min(k, a, b, c(0), c(1));
+                        if let Some(k) = k.as_const() {
+                            let out = lowered(dist, color, info.clone());
+                            self.groups.smooth_link(p.id, k, kids, &out);
+                        }
+                        (dist, color)
                     }
                     SmoothIntersect { .. } => {
                         info.aabb = intersect_all(boxes());
@@ -425,6 +434,33 @@ impl<'c> Lowerer<'c> {
 }
 
 /// The quadratic polynomial smooth minimum and the matching blend of colours.
+/// One link of a chain of smooth unions of radius `k`, as lowering writes it: parameters 0
+/// and 1 are the running and the new operand's distance, 2 to 4 and 5 to 7 their colours; the
+/// outputs are the link's distance and colour (see [`Combine::SmoothUnion`]).
+///
+/// [`Combine::SmoothUnion`]: crate::program::group::Combine::SmoothUnion
+pub(super) fn smooth_link(k: f32) -> Program {
+    let cx = Cx::new();
+    let input = |n: u32| cx.push(Inst::Param(n));
+    let (a, b) = (input(0), input(1));
+    let ca = cx.vec3(input(2), input(3), input(4));
+    let cb = cx.vec3(input(5), input(6), input(7));
+    let (d, c) = smooth_min(cx.c(k), a, b, ca, cb);
+    let (distance, color) = (d.id, c.id);
+    let builder = cx.builder.into_inner();
+    Program {
+        insts: builder.insts,
+        types: builder.types,
+        params: Vec::new(),
+        outputs: Outputs { distance, color },
+        shapes: vec![(
+            distance,
+            ShapeInfo::primitive(Exactness::Bound, None, [false; 3]),
+        )],
+        groups: Vec::new(),
+    }
+}
+
 fn smooth_min<'c>(k: E<'c>, a: E<'c>, b: E<'c>, ca: E<'c>, cb: E<'c>) -> (E<'c>, E<'c>) {
     let h = (k - (a - b).abs()).max(0.0) / k;
     let d = a.min(b) - h * h * k * 0.25;

@@ -1,0 +1,264 @@
+//! Groups: the unions of many members that an evaluator may prune.
+//!
+//! The Program stays one straight line that evaluates every primitive at every point; that is
+//! what the analyses, the interval and error-bound evaluators and an unpruned render run. A
+//! [`Group`] records, beside it, one union of many members (an n-ary `union`, or a chain of
+//! `smooth_union`s of one constant radius, as `smooth_union_all` builds) with each member cut
+//! out as a small Program of its own and a tree of bounds over the members. An evaluator that
+//! prunes computes the group's distance and colour from the members the tree cannot rule out,
+//! and skips the chain of `min`s (or smooth minima) the Program spells out.
+//!
+//! **The rule for skipping.** [`Bound::lower`] is a lower bound of a member's field value, as
+//! f32 or f64 arithmetic computes it, at a point of the group's frame. Outside the member's
+//! box it is `growth` times the distance to the box (analysis.rs: a field is at least that
+//! there, for every parameter value in range); inside the box it is the signed distance to the
+//! box for an `Exact` member (an exact field of a shape inside a box never reads below the
+//! box's own signed distance) and nothing (minus infinity) for any other, since a `Bound` field
+//! such as the ellipsoid's can read far below its box distance. A node's bound is that of the
+//! hull of its members' boxes with their least growth, exact only if all are. From the real
+//! bound, [`MARGIN`] of the magnitudes involved is taken off, for the rounding of the member's
+//! own evaluation.
+//!
+//! - A union member (or node) is skipped where its lower bound exceeds the running minimum:
+//!   its value then exceeds it too, so neither the minimum nor the nearest member changes.
+//!   Ties go to the earlier member in source order whatever the traversal order, as the
+//!   Program's chain does (`select(d < dist, ..)` keeps the earlier), so the distance and the
+//!   colour are the chain's bit for bit.
+//! - A smooth-union member is skipped where its lower bound minus the running value is at
+//!   least `k` and a little more ([`SMOOTH_SLACK`]): then the f32 difference is at least `k`,
+//!   `h` comes out exactly 0 and the colour's blend weight exactly 0, so the link returns the
+//!   running distance and colour unchanged, bit for bit. The fold runs in source order (the
+//!   smooth minimum is not associative) and a node is skipped only when all its members are.
+
+use glam::DVec3;
+
+use super::analysis::{Aabb, Exactness, ShapeInfo};
+use super::{Id, Program};
+
+/// The fraction of the magnitudes at a bound test (the point's, the box's, and 1) taken off a
+/// lower bound for the rounding of a member's f32 evaluation: 2^-12, thousands of times the
+/// error of the few dozen f32 operations a member performs.
+pub const MARGIN: f64 = 1.0 / 4096.0;
+
+/// What a smooth-union skip test asks beyond `k`, relative to `k`: enough that the f32
+/// difference, divided by `k` as the Program rounds it, reaches 1 for sure.
+pub const SMOOTH_SLACK: f64 = 1.0 / 65536.0;
+
+/// How a group's members combine.
+#[derive(Clone, Debug)]
+pub enum Combine {
+    /// The minimum, with the colour of the nearest member (the earlier on ties).
+    Union,
+    /// A left fold of the quadratic smooth minimum of radius `k`. `link` is one link as the
+    /// Program computes it: parameters 0 and 1 are the running and the member's distance, 2 to
+    /// 4 and 5 to 7 their colours; its outputs are the new distance and colour.
+    SmoothUnion { k: f32, link: Program },
+}
+
+/// A lower bound of a field, from a box and how fast the field grows outside it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bound {
+    /// `None`: no bound (an unbounded member, or one with an empty box).
+    aabb: Option<Aabb>,
+    growth: f64,
+    exact: bool,
+}
+
+impl Bound {
+    pub(crate) fn of(info: &ShapeInfo) -> Bound {
+        Bound {
+            aabb: info.aabb.filter(|b| !b.is_empty() && info.growth > 0.0),
+            growth: info.growth,
+            exact: info.exactness == Exactness::Exact,
+        }
+    }
+
+    fn hull(a: Bound, b: Bound) -> Bound {
+        Bound {
+            aabb: a.aabb.zip(b.aabb).map(|(x, y)| x.hull(y)),
+            growth: a.growth.min(b.growth),
+            exact: a.exact && b.exact,
+        }
+    }
+
+    /// The box, if the field has one.
+    pub fn aabb(&self) -> Option<Aabb> {
+        self.aabb
+    }
+
+    /// Outside the box, the field is at least `growth` times the distance to it.
+    pub fn growth(&self) -> f64 {
+        self.growth
+    }
+
+    /// Whether the field is exact, so that inside the box it reads no lower than the box's
+    /// signed distance.
+    pub fn exact(&self) -> bool {
+        self.exact
+    }
+
+    /// A lower bound of the field as f32 or f64 arithmetic evaluates it at `q`, or minus
+    /// infinity (the module comment derives it).
+    pub fn lower(&self, q: DVec3) -> f64 {
+        let Some(b) = self.aabb else {
+            return f64::NEG_INFINITY;
+        };
+        let beyond = (b.min - q).max(q - b.max);
+        let outside = beyond.max(DVec3::ZERO).length();
+        let real = if outside > 0.0 {
+            self.growth * outside
+        } else if self.exact {
+            beyond.max_element()
+        } else {
+            return f64::NEG_INFINITY;
+        };
+        let magnitude = q.abs().max(b.min.abs()).max(b.max.abs()).max_element();
+        real - MARGIN * (1.0 + magnitude)
+    }
+}
+
+/// One member of a group: its own small Program, evaluated at the group's point.
+#[derive(Clone, Debug)]
+pub struct Member {
+    /// The member's distance and colour, with the group's point as its point.
+    pub program: Program,
+    pub bound: Bound,
+    /// The primitives the member evaluates.
+    pub primitives: u32,
+}
+
+/// A node of a group's tree of bounds.
+#[derive(Clone, Copy, Debug)]
+pub struct Node {
+    pub bound: Bound,
+    pub kind: NodeKind,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub enum NodeKind {
+    /// The members `order[first..first + len]`, evaluated without a test of their own: a
+    /// member of one primitive costs what its bound test would.
+    Leaf { first: u32, len: u32 },
+    /// Two nodes; for a smooth union the first holds the earlier members.
+    Inner(u32, u32),
+}
+
+/// A union of many members that an evaluator may prune (see the module comment).
+#[derive(Clone, Debug)]
+pub struct Group {
+    /// The point every member is evaluated at.
+    pub point: Id,
+    /// The union's distance and colour in the Program (the colour is gone from a Program
+    /// sliced to its distance).
+    pub distance: Id,
+    pub color: Option<Id>,
+    pub combine: Combine,
+    /// In source order.
+    pub members: Vec<Member>,
+    /// Members with no bound, evaluated first (unions only: their order does not matter
+    /// there, and an unbounded floor gives the tree a close running minimum early).
+    pub unbounded: Vec<u32>,
+    /// The tree over the other members; the root is node 0 (none if there are none).
+    pub nodes: Vec<Node>,
+    /// The members in the order of the tree's leaves (source order for a smooth union).
+    pub order: Vec<u32>,
+}
+
+/// Groups need at least this many members; a smaller union gains nothing from a tree.
+pub const MIN_MEMBERS: usize = 4;
+
+/// The most members of a leaf of the tree.
+pub const LEAF_MEMBERS: usize = 4;
+
+impl Group {
+    /// Builds the tree: for a union, over the bounded members split at the median of their
+    /// boxes' centres along the longest axis (so that nearby members share nodes); for a
+    /// smooth union, over all members in source order.
+    pub(crate) fn new(
+        point: Id,
+        distance: Id,
+        color: Option<Id>,
+        combine: Combine,
+        members: Vec<Member>,
+    ) -> Group {
+        let mut group = Group {
+            point,
+            distance,
+            color,
+            combine,
+            members,
+            unbounded: Vec::new(),
+            nodes: Vec::new(),
+            order: Vec::new(),
+        };
+        let mut order: Vec<u32> = (0..group.members.len() as u32).collect();
+        if matches!(group.combine, Combine::Union) {
+            let bounded = |m: &u32| group.members[*m as usize].bound.aabb.is_some();
+            group.unbounded = order.iter().copied().filter(|m| !bounded(m)).collect();
+            order.retain(bounded);
+        }
+        if !order.is_empty() {
+            let spatial = matches!(group.combine, Combine::Union);
+            group.build(&mut order, 0, spatial);
+        }
+        group.order = order;
+        group
+    }
+
+    /// Appends the subtree over `members` (which start at `first` in the leaves' order) and
+    /// returns its node, parents before children.
+    fn build(&mut self, members: &mut [u32], first: u32, spatial: bool) -> u32 {
+        let index = self.nodes.len() as u32;
+        let bound = members
+            .iter()
+            .map(|&m| self.members[m as usize].bound)
+            .reduce(Bound::hull)
+            .expect("a node has members");
+        let len = members.len() as u32;
+        self.nodes.push(Node {
+            bound,
+            kind: NodeKind::Leaf { first, len },
+        });
+        if members.len() > LEAF_MEMBERS {
+            if spatial {
+                self.sort_for_split(members);
+            }
+            let half = members.len() / 2;
+            let (a, b) = members.split_at_mut(half);
+            let a = self.build(a, first, spatial);
+            let b = self.build(b, first + half as u32, spatial);
+            self.nodes[index as usize].kind = NodeKind::Inner(a, b);
+        }
+        index
+    }
+
+    /// Puts the members whose boxes' centres lie lower on the longest axis of those centres'
+    /// spread in the first half.
+    fn sort_for_split(&self, members: &mut [u32]) {
+        let centre = |m: u32| {
+            let b = self.members[m as usize].bound.aabb.expect("bounded");
+            (b.min + b.max) * 0.5
+        };
+        let spread = members.iter().fold(Aabb::EMPTY, |acc, &m| {
+            let c = centre(m);
+            acc.hull(Aabb::new(c, c))
+        });
+        let extent = spread.max - spread.min;
+        let axis = if extent.x >= extent.y && extent.x >= extent.z {
+            0
+        } else if extent.y >= extent.z {
+            1
+        } else {
+            2
+        };
+        let mid = members.len() / 2;
+        members.select_nth_unstable_by(mid, |&a, &b| {
+            centre(a)[axis].total_cmp(&centre(b)[axis]).then(a.cmp(&b))
+        });
+    }
+
+    /// The primitives of all members.
+    pub fn primitives(&self) -> u64 {
+        self.members.iter().map(|m| m.primitives as u64).sum()
+    }
+}

@@ -1,0 +1,203 @@
+//! Pruning changes no bit: pruned and unpruned renders of the CPU mirror (f32 and f64) are
+//! identical in t, steps, outcome, normal, colour and evaluations, over scenes that put every
+//! primitive and operation inside the members of unions and smooth-union chains, for every
+//! method and lighting; and pruning evaluates far fewer primitives where it should.
+
+use sdf_dsl::prelude::*;
+use sdf_march::{
+    self as march, Float, Lighting, Method, NormalMethod, Render, Shading, Shadows, View,
+};
+use sdf_tests::{catalogue, scenes};
+
+fn lightings() -> [Lighting; 4] {
+    let shaded = Lighting::default();
+    [
+        shaded,
+        Lighting {
+            normals: NormalMethod::Tetrahedron,
+            shadows: Shadows::Soft,
+            occlusion: true,
+            ..shaded
+        },
+        Lighting {
+            normals: NormalMethod::Gradient,
+            shadows: Shadows::Hard,
+            ..shaded
+        },
+        Lighting {
+            shading: Shading::Basic,
+            ..shaded
+        },
+    ]
+}
+
+fn view(scene: &Scene, width: u32, height: u32, method: Method, lighting: Lighting) -> View {
+    let mut view = View::of_scene(scene, width, height);
+    view.settings.method = method;
+    view.lighting = lighting;
+    view
+}
+
+/// Renders `view` of `program` pruned and unpruned and requires every pixel to match bit for
+/// bit; returns the pruned render.
+fn same_bits<F: Float>(name: &str, program: &Program, view: &View) -> Render<F> {
+    let pruned = march::render::<F>(program, view).expect("renders");
+    let mut plain = view.clone();
+    plain.settings.prune = false;
+    let unpruned = march::render::<F>(program, &plain).expect("renders");
+    assert!(
+        pruned.pruned && !unpruned.pruned,
+        "{name}: pruned {}",
+        pruned.pruned
+    );
+    let bits = |v: F::V3| F::array(v).map(|c| c.to_f64().to_bits());
+    for (i, (a, b)) in pruned.pixels.iter().zip(&unpruned.pixels).enumerate() {
+        let at = (i as u32 % view.width, i as u32 / view.width);
+        let what = format!(
+            "{name}, {:?}, {:?}, pixel {at:?}",
+            view.settings.method, view.lighting
+        );
+        assert_eq!(a.ray.outcome, b.ray.outcome, "{what}: outcome");
+        assert_eq!(a.ray.steps, b.ray.steps, "{what}: steps");
+        assert_eq!(
+            a.ray.t.to_f64().to_bits(),
+            b.ray.t.to_f64().to_bits(),
+            "{what}: t"
+        );
+        assert_eq!(bits(a.normal), bits(b.normal), "{what}: normal");
+        assert_eq!(bits(a.color), bits(b.color), "{what}: colour");
+        assert_eq!(a.evaluations, b.evaluations, "{what}: evaluations");
+    }
+    assert_eq!(pruned.prepass_evaluations, unpruned.prepass_evaluations);
+    pruned
+}
+
+/// Four copies of `shape` (moved, turned, scaled) and the shape itself.
+fn copies(shape: &Shape) -> Vec<Shape> {
+    vec![
+        shape.clone().translate(vec3(-2.5, 0.0, 0.0)),
+        shape.clone().rotate_y(0.5).translate(vec3(2.5, 0.0, 0.0)),
+        shape.clone().scale(0.5).translate(vec3(0.0, 0.0, 2.5)),
+        shape.clone().translate(vec3(0.0, 2.0, 0.5)),
+        shape.clone(),
+    ]
+}
+
+fn far_camera() -> Option<Camera> {
+    Some(Camera {
+        position: glam::Vec3::new(3.0, 4.0, -9.0),
+        look_at: glam::Vec3::ZERO,
+        zoom: 1.0,
+    })
+}
+
+#[test]
+fn every_primitive_and_operation_in_groups_renders_the_same_bits() {
+    let mut grouped = 0;
+    for (i, case) in catalogue::all().enumerate() {
+        let scene = sdf_dsl::parse_scene(case.source).expect("parses");
+        let members = copies(&scene.shape);
+        for (kind, shape) in [
+            ("union", union_all(members.clone())),
+            ("smooth union", smooth_union_all(0.4, members)),
+        ] {
+            let scene = Scene {
+                shape,
+                camera: far_camera(),
+                light: scene.light,
+            };
+            let program = lower(&scene.shape).expect("lowers");
+            if program.groups().is_empty() {
+                continue;
+            }
+            grouped += 1;
+            let name = format!("{} ({kind})", case.name);
+            let lighting = lightings()[i % 4];
+            for method in Method::ALL {
+                same_bits::<f32>(&name, &program, &view(&scene, 12, 9, method, lighting));
+            }
+        }
+    }
+    // Every case forms both groups, except those whose copies fold into one another.
+    let cases = catalogue::all().count();
+    assert!(
+        grouped >= 2 * cases - 4,
+        "{grouped} groups of {cases} cases"
+    );
+}
+
+#[test]
+fn big_scenes_render_the_same_bits_in_f32_and_f64() {
+    let scenes = [
+        ("grid", scenes::grid(150)),
+        ("molecule", scenes::molecule(120, 7)),
+        (
+            "generated",
+            sdf_dsl::parse_scene(&scenes::generated(300)).expect("parses"),
+        ),
+    ];
+    for (name, mut scene) in scenes {
+        scene.camera = scene.camera.or(Some(Camera {
+            position: glam::Vec3::new(7.0, 9.0, -12.0),
+            look_at: glam::Vec3::new(7.0, 4.0, 3.0),
+            zoom: 1.0,
+        }));
+        let program = lower(&scene.shape).expect("lowers");
+        assert_eq!(program.groups().len(), 1, "{name}: one group");
+        for method in Method::ALL {
+            for lighting in lightings() {
+                same_bits::<f32>(name, &program, &view(&scene, 24, 18, method, lighting));
+            }
+            same_bits::<f64>(
+                name,
+                &program,
+                &view(&scene, 16, 12, method, lighting_of(0)),
+            );
+        }
+    }
+}
+
+fn lighting_of(i: usize) -> Lighting {
+    lightings()[i]
+}
+
+/// An unpruned evaluation runs every primitive's formula: the unpruned count is the
+/// evaluations times the primitives.
+#[test]
+fn unpruned_renders_count_every_primitive_at_every_evaluation() {
+    let scene = scenes::grid(40);
+    let program = lower(&scene.shape).expect("lowers");
+    assert_eq!(program.primitives(), 41);
+    let mut view = view(&scene, 16, 12, Method::default(), Lighting::default());
+    view.settings.prune = false;
+    let render = march::render::<f32>(&program, &view).expect("renders");
+    let evaluations: u64 = render.pixels.iter().map(|p| p.evaluations as u64).sum();
+    let all = evaluations + render.prepass_evaluations;
+    assert_eq!(render.primitive_evaluations, all * 41);
+}
+
+/// At least 30 times fewer primitive evaluations than unpruned on the 10,000-primitive grid
+/// at 64 x 48 (it measured 292x), and 4 times on a molecule of 1,000 atoms blended by a chain
+/// of smooth unions (it measured 4.1x; the goal of 10x is not met: a smooth union's left fold
+/// must evaluate, in source order, every atom within `k` of the running value, and the box
+/// bounds are loose on spheres).
+#[test]
+fn pruning_evaluates_thirty_times_fewer_primitives_on_a_big_grid() {
+    for (name, scene, factor) in [
+        ("grid", scenes::grid(10_000), 30.0),
+        ("molecule", scenes::molecule(1_000, 3), 4.0),
+    ] {
+        let program = lower(&scene.shape).expect("lowers");
+        let view = view(&scene, 64, 48, Method::default(), Lighting::default());
+        let render = march::render::<f32>(&program, &view).expect("renders");
+        let evaluations: u64 = render.pixels.iter().map(|p| p.evaluations as u64).sum();
+        let unpruned = (evaluations + render.prepass_evaluations) * program.primitives();
+        let ratio = unpruned as f64 / render.primitive_evaluations as f64;
+        eprintln!(
+            "{name}: {:.1} primitive evaluations a pixel pruned, {:.0} unpruned: {ratio:.1}x",
+            render.primitive_evaluations_per_pixel(),
+            unpruned as f64 / render.pixels.len() as f64
+        );
+        assert!(ratio >= factor, "{name}: only {ratio:.1}x fewer");
+    }
+}
