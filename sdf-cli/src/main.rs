@@ -12,6 +12,7 @@ mod files;
 mod html;
 mod options;
 mod render;
+mod stats;
 mod stress;
 mod svg;
 mod trace;

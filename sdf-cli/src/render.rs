@@ -1,6 +1,7 @@
 //! `sdf render`: a PNG of one view, optionally supersampled, with the AOVs in OpenEXR.
 
 use std::path::PathBuf;
+use std::time::Instant;
 
 use clap::ValueEnum;
 use sdf_runtime::dsl::Program;
@@ -10,6 +11,7 @@ use sdf_runtime::march::{self, Lighting, MAX_SIDE, Picture, Render, Shading, Vie
 use crate::Failure;
 use crate::files::{png, progress, write_atomically};
 use crate::options::{Common, load};
+use crate::stats::Stats;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum ViewKind {
@@ -85,6 +87,13 @@ pub struct Args {
     /// OpenEXR file (one sample a pixel, at the output size).
     #[arg(long)]
     aov: Option<PathBuf>,
+    /// Print what the render cost on stderr: GPU ms, scene to WGSL and to first frame,
+    /// evaluations and primitive evaluations a pixel, primitives, whether pruned.
+    #[arg(long)]
+    stats: bool,
+    /// Write those figures to PATH as one JSON object (implies --stats).
+    #[arg(long, value_name = "PATH")]
+    stats_json: Option<PathBuf>,
     #[command(flatten)]
     common: Common,
 }
@@ -111,7 +120,17 @@ pub fn render_on(
 }
 
 pub fn run(args: Args) -> Result<(), Failure> {
+    let began = Instant::now();
     let (_, scene, program) = load(args.scene.as_deref())?;
+    let stats = args.stats || args.stats_json.is_some();
+    let wgsl_ms = match stats {
+        true => {
+            sdf_runtime::codegen::emit_scene(&program, &Default::default())
+                .map_err(|e| Failure::runtime(format!("cannot print the scene's WGSL: {e}")))?;
+            ms_since(began)
+        }
+        false => 0.0,
+    };
     let mut view = args.common.view(&scene, &program)?;
     view.lighting.shading = args.view.shading();
     let picture = args.view.picture();
@@ -144,14 +163,34 @@ pub fn run(args: Args) -> Result<(), Failure> {
             (rgb, backend, Some(render))
         }
     };
+    let first_frame_ms = ms_since(began);
     let rgb = downsample(rgb, sampled.width, n);
     write_atomically(&args.output, &png(view.width, view.height, rgb)?)?;
-    if let Some(path) = &args.aov {
-        let single = match records {
-            Some(render) if n == 1 => render,
-            _ => render_on(gpu.as_ref(), &program, &view)?.0,
+    // The AOVs and the counts need one sample a pixel's full records.
+    let mut single = None;
+    let mut gpu_ms = None;
+    if args.aov.is_some() || stats {
+        single = Some(match (records, gpu.as_ref()) {
+            (Some(render), _) if n == 1 => render,
+            (_, Some(gpu)) => {
+                let frame = gpu.render(&program, &view)?;
+                gpu_ms = Some(frame.timing.ms);
+                frame.render
+            }
+            (_, None) => render_on(None, &program, &view)?.0,
+        });
+    }
+    if let (Some(path), Some(render)) = (&args.aov, &single) {
+        write_atomically(path, &aov_exr(render)?)?;
+    }
+    if let (true, Some(render)) = (stats, &single) {
+        let stats = Stats {
+            gpu_ms,
+            wgsl_ms,
+            first_frame_ms,
+            ..Stats::new(&program, &view, render, &backend)
         };
-        write_atomically(path, &aov_exr(&single)?)?;
+        stats.report(args.stats_json.as_deref())?;
     }
     eprintln!(
         "wrote {} ({} x {}, {n} x {n} samples a pixel, {backend})",
@@ -160,6 +199,10 @@ pub fn run(args: Args) -> Result<(), Failure> {
         view.height
     );
     Ok(())
+}
+
+fn ms_since(began: Instant) -> f64 {
+    began.elapsed().as_secs_f64() * 1e3
 }
 
 /// The mean of each n x n block of an RGB image `width` samples wide.

@@ -859,3 +859,97 @@ fn the_macro_wgsl_is_what_sdf_emit_prints_for_the_same_text() {
     );
     assert_eq!(embedded.wgsl, String::from_utf8(run.stdout).expect("utf-8"));
 }
+
+/// A grid of `n` spheres on a floor, as scene text.
+fn grid_scene(n: usize) -> String {
+    let mut text = String::from("camera(vec3(0.0, 4.0, -8.0), vec3(0.0, 0.0, 0.0), 1.2);\n");
+    for i in 0..n {
+        let (x, z) = ((i % 8) as f32 - 3.5, (i / 8) as f32 - 3.5);
+        text += &format!("sphere(0.35).translate(vec3({x:?}, 0.0, {z:?})) |\n");
+    }
+    text + "plane(vec3(0.0, 1.0, 0.0), 0.35)\n"
+}
+
+fn stats_of(scene: &str, backend: &str, extra: &[&str]) -> serde_json::Value {
+    let (file, json) = (temp(&format!("stats-{backend}.sdf")), temp("stats.json"));
+    std::fs::write(&file, scene).unwrap();
+    let mut args = vec![
+        "render",
+        file.to_str().unwrap(),
+        "-o",
+        "/dev/null",
+        "--width",
+        "40",
+        "--height",
+        "30",
+        "--backend",
+        backend,
+        "--stats-json",
+        json.to_str().unwrap(),
+    ];
+    args.extend(extra);
+    let run = ok(&args);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("primitive evaluations a pixel"), "{stderr}");
+    serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).expect("JSON")
+}
+
+#[test]
+fn stats_report_the_costs_and_whether_the_scene_was_pruned() {
+    for &backend in backends() {
+        let pruned = stats_of(&grid_scene(64), backend, &[]);
+        for field in [
+            "adapter",
+            "width",
+            "height",
+            "method",
+            "gpu_ms",
+            "wgsl_ms",
+            "first_frame_ms",
+            "evaluations_per_pixel",
+            "primitive_evaluations_per_pixel",
+            "primitives",
+            "pruned",
+        ] {
+            assert!(
+                pruned.get(field).is_some(),
+                "{backend}: no {field}: {pruned}"
+            );
+        }
+        assert_eq!(pruned["primitives"], 65);
+        assert_eq!(pruned["gpu_ms"].is_null(), backend == "cpu", "{pruned}");
+        let (wgsl, first) = (
+            pruned["wgsl_ms"].as_f64(),
+            pruned["first_frame_ms"].as_f64(),
+        );
+        assert!(
+            wgsl.unwrap() > 0.0 && first.unwrap() >= wgsl.unwrap(),
+            "{pruned}"
+        );
+        // Unpruned, every evaluation runs all 65 primitives.
+        let unpruned = stats_of(&grid_scene(64), backend, &["--no-prune"]);
+        assert_eq!(unpruned["pruned"], false);
+        let per_pixel = |s: &serde_json::Value, k: &str| s[k].as_f64().unwrap();
+        let all = per_pixel(&unpruned, "evaluations_per_pixel") * 65.0;
+        let counted = per_pixel(&unpruned, "primitive_evaluations_per_pixel");
+        assert!(
+            (counted - all).abs() < 1e-6 * all,
+            "{counted} against {all}"
+        );
+        if backend == "cpu" {
+            assert_eq!(pruned["pruned"], true);
+            assert_eq!(
+                pruned["evaluations_per_pixel"],
+                unpruned["evaluations_per_pixel"]
+            );
+            assert!(per_pixel(&pruned, "primitive_evaluations_per_pixel") < counted / 3.0);
+        }
+        // A union of two shapes is no group: not pruned, and it says so.
+        let small = stats_of(
+            "sphere(1.0) | plane(vec3(0.0, 1.0, 0.0), 1.0)",
+            backend,
+            &[],
+        );
+        assert_eq!(small["pruned"], false, "{small}");
+    }
+}

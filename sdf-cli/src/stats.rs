@@ -1,0 +1,82 @@
+//! `sdf render --stats` and `--stats-json`: what one render cost, on stderr or as JSON.
+
+use std::path::Path;
+
+use sdf_runtime::dsl::Program;
+use sdf_runtime::march::{Render, View};
+use serde::Serialize;
+
+use crate::Failure;
+use crate::files::write_atomically;
+
+/// The figures of one render. Times are wall-clock milliseconds from the moment the command
+/// began reading the scene; `gpu_ms` is the whole frame between the kernel's timestamps.
+#[derive(Debug, Serialize)]
+pub struct Stats {
+    pub adapter: String,
+    pub width: u32,
+    pub height: u32,
+    pub method: &'static str,
+    /// The frame on the GPU (null on the CPU).
+    pub gpu_ms: Option<f64>,
+    /// Scene text to the scene's validated WGSL (parse, lower, print, naga).
+    pub wgsl_ms: f64,
+    /// Scene text to the first finished frame, pipeline creation included.
+    pub first_frame_ms: f64,
+    /// Field evaluations a pixel, the cone pre-pass's shared out.
+    pub evaluations_per_pixel: f64,
+    /// Primitive formulas and bound tests a pixel.
+    pub primitive_evaluations_per_pixel: f64,
+    /// The scene's primitives.
+    pub primitives: u64,
+    /// Whether the field was evaluated pruned.
+    pub pruned: bool,
+}
+
+impl Stats {
+    /// The figures of `render` (full records: the counts need them) of `view` of `program`.
+    pub fn new(program: &Program, view: &View, render: &Render, adapter: &str) -> Stats {
+        Stats {
+            adapter: adapter.to_string(),
+            width: view.width,
+            height: view.height,
+            method: view.settings.method.name(),
+            gpu_ms: None,
+            wgsl_ms: 0.0,
+            first_frame_ms: 0.0,
+            evaluations_per_pixel: render.evaluations_per_pixel(),
+            primitive_evaluations_per_pixel: render.primitive_evaluations_per_pixel(),
+            primitives: program.primitives(),
+            pruned: render.pruned,
+        }
+    }
+
+    /// Prints the figures on stderr, one a line; writes them to `json` if given.
+    pub fn report(&self, json: Option<&Path>) -> Result<(), Failure> {
+        let gpu = self
+            .gpu_ms
+            .map_or("none (CPU)".to_string(), |ms| format!("{ms:.3} ms"));
+        eprintln!(
+            "stats: {} x {} on {}, method {}\n\
+             stats:   GPU frame {gpu}; scene to validated WGSL {:.1} ms; scene to first frame {:.1} ms\n\
+             stats:   {:.2} evaluations a pixel; {:.1} primitive evaluations a pixel of {} primitives ({})",
+            self.width,
+            self.height,
+            self.adapter,
+            self.method,
+            self.wgsl_ms,
+            self.first_frame_ms,
+            self.evaluations_per_pixel,
+            self.primitive_evaluations_per_pixel,
+            self.primitives,
+            if self.pruned { "pruned" } else { "not pruned" },
+        );
+        if let Some(path) = json {
+            let mut text = serde_json::to_string_pretty(self)
+                .map_err(|e| Failure::runtime(format!("cannot write the stats: {e}")))?;
+            text.push('\n');
+            write_atomically(path, text.as_bytes())?;
+        }
+        Ok(())
+    }
+}
