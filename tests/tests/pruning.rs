@@ -101,6 +101,11 @@ fn every_primitive_and_operation_in_groups_renders_the_same_bits() {
             ("union", union_all(members.clone())),
             ("smooth union", smooth_union_all(0.4, members)),
         ] {
+            // Every other case under a transform, so that the group's point is computed.
+            let shape = match i % 2 {
+                0 => shape,
+                _ => shape.rotate_y(0.3).translate(vec3(0.2, 0.1, -0.3)),
+            };
             let scene = Scene {
                 shape,
                 camera: far_camera(),
@@ -108,6 +113,7 @@ fn every_primitive_and_operation_in_groups_renders_the_same_bits() {
             };
             let program = lower(&scene.shape).expect("lowers");
             if program.groups().is_empty() {
+                eprintln!("no group: {} ({kind})", case.name);
                 continue;
             }
             grouped += 1;
@@ -199,5 +205,28 @@ fn pruning_evaluates_thirty_times_fewer_primitives_on_a_big_grid() {
             unpruned as f64 / render.pixels.len() as f64
         );
         assert!(ratio >= factor, "{name}: only {ratio:.1}x fewer");
+    }
+}
+
+/// A union of white members moved by (1, 1, 1): its colour folds to the white constant, which
+/// the translation made before the group's point; the group must still run after its point.
+#[test]
+fn a_group_whose_colour_folds_to_an_earlier_value_runs_after_its_point() {
+    let members = (0..6).map(|i| sphere(0.4).translate(vec3(i as f32 - 2.5, 0.0, 0.0)));
+    let shape = union_all(members).translate(vec3(1.0, 1.0, 1.0));
+    let scene = Scene {
+        shape,
+        camera: far_camera(),
+        light: None,
+    };
+    let program = lower(&scene.shape).expect("lowers");
+    let group = &program.groups()[0];
+    assert!(
+        group.color.is_some_and(|c| c < group.point),
+        "the case in question"
+    );
+    for method in Method::ALL {
+        let view = view(&scene, 24, 18, method, Lighting::default());
+        same_bits::<f32>("moved white union", &program, &view);
     }
 }

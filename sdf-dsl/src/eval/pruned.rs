@@ -69,9 +69,19 @@ impl Pruning {
             return None;
         }
         let n = program.len();
+        // A group computes its outputs from its point, so only outputs after the point are
+        // its own: a union's colour can fold to a value computed earlier (every member
+        // white), and the group's step must come after its point.
+        let outputs = |g: &Group| {
+            let own = |id: &Id| *id > g.point;
+            Some(g.distance)
+                .filter(own)
+                .into_iter()
+                .chain(g.color.filter(own).filter(|_| own(&g.distance)))
+        };
         let mut output_of = vec![u32::MAX; n];
         for (g, group) in groups.iter().enumerate() {
-            for out in std::iter::once(group.distance).chain(group.color) {
+            for out in outputs(group) {
                 output_of[out.index()] = g as u32;
             }
         }
@@ -102,7 +112,9 @@ impl Pruning {
                 g if placed[g as usize].is_none() => {
                     placed[g as usize] = Some(tapes.len() as u32);
                     steps.push(Step::Group(tapes.len() as u32));
-                    tapes.push(GroupTape::new(&groups[g as usize]));
+                    let group = &groups[g as usize];
+                    let color = outputs(group).nth(1);
+                    tapes.push(GroupTape::new(group, color));
                 }
                 _ => {}
             }
@@ -142,7 +154,7 @@ impl Pruning {
                 Step::Group(g) => {
                     let g = &self.groups[g as usize];
                     let q = slots[g.point.index()];
-                    let (d, c) = g.eval(q, params, scratch, &mut count);
+                    let (d, c) = g.eval(point, q, params, scratch, &mut count);
                     slots[g.distance.index()] = d;
                     if let Some(color) = g.color {
                         slots[color.index()] = c;
@@ -181,8 +193,9 @@ pub(super) fn exec<T: Lane>(
 }
 
 impl GroupTape {
-    fn new(group: &Group) -> GroupTape {
-        let wanted = match group.color {
+    /// The tape of `group`, computing its colour into `color` if given.
+    fn new(group: &Group, color: Option<Id>) -> GroupTape {
+        let wanted = match color {
             Some(_) => Wanted::DistanceAndColor,
             None => Wanted::Distance,
         };
@@ -193,7 +206,7 @@ impl GroupTape {
         GroupTape {
             point: group.point,
             distance: group.distance,
-            color: group.color,
+            color,
             members: group
                 .members
                 .iter()
@@ -207,10 +220,12 @@ impl GroupTape {
         }
     }
 
-    /// The group's distance and colour at its point `q` (the colour is zero where the tape
-    /// has none); counts every member's primitives and every bound test in `count`.
+    /// The group's distance and colour at the scene's `point`, which is `q` in the group's
+    /// frame, where the bounds are (the colour is zero where the tape has none); counts every
+    /// member's primitives and every bound test in `count`.
     fn eval<T: Lane>(
         &self,
+        point: &Lanes<T>,
         q: Lanes<T>,
         params: &[T],
         scratch: &mut Scratch<T>,
@@ -228,7 +243,7 @@ impl GroupTape {
                 // The nearest member, the earlier on ties, nearer subtrees first.
                 let mut best: Option<Nearest<T>> = None;
                 for &m in &self.unbounded {
-                    let (d, c) = self.member(m, &q, params, scratch, count);
+                    let (d, c) = self.member(m, point, params, scratch, count);
                     Nearest::offer(&mut best, m, d, c);
                 }
                 if !self.nodes.is_empty() {
@@ -241,7 +256,7 @@ impl GroupTape {
                     match self.nodes[n as usize].kind {
                         NodeKind::Leaf { first, len } => {
                             for &m in self.leaf(first, len) {
-                                let (d, c) = self.member(m, &q, params, scratch, count);
+                                let (d, c) = self.member(m, point, params, scratch, count);
                                 Nearest::offer(&mut best, m, d, c);
                             }
                         }
@@ -272,10 +287,12 @@ impl GroupTape {
                     match self.nodes[n as usize].kind {
                         NodeKind::Leaf { first, len } => {
                             for &m in self.leaf(first, len) {
-                                let (d, c) = self.member(m, &q, params, scratch, count);
+                                let (d, c) = self.member(m, point, params, scratch, count);
                                 acc = Some(match acc {
                                     None => (d, c),
-                                    Some((ad, ac)) => Self::link(link, ad, ac, d, c, &q, scratch),
+                                    Some((ad, ac)) => {
+                                        Self::link(link, ad, ac, d, c, point, scratch)
+                                    }
                                 });
                             }
                         }
@@ -293,18 +310,18 @@ impl GroupTape {
         &self.order[first as usize..(first + len) as usize]
     }
 
-    /// Member `m`'s distance and colour at `q`.
+    /// Member `m`'s distance and colour at the scene's `point`.
     fn member<T: Lane>(
         &self,
         m: u32,
-        q: &Lanes<T>,
+        point: &Lanes<T>,
         params: &[T],
         scratch: &mut Scratch<T>,
         count: &mut u64,
     ) -> (Lanes<T>, Lanes<T>) {
         *count += self.primitives[m as usize] as u64;
         let tape = &self.members[m as usize];
-        outputs(tape, q, params, scratch)
+        outputs(tape, point, params, scratch)
     }
 
     /// One link of a smooth union's chain.
@@ -314,11 +331,11 @@ impl GroupTape {
         ac: Lanes<T>,
         d: Lanes<T>,
         c: Lanes<T>,
-        q: &Lanes<T>,
+        point: &Lanes<T>,
         scratch: &mut Scratch<T>,
     ) -> (Lanes<T>, Lanes<T>) {
         let inputs = [ad[0], d[0], ac[0], ac[1], ac[2], c[0], c[1], c[2]];
-        outputs(link, q, &inputs, scratch)
+        outputs(link, point, &inputs, scratch)
     }
 }
 

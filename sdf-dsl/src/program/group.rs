@@ -117,11 +117,14 @@ impl Bound {
     }
 }
 
-/// One member of a group: its own small Program, evaluated at the group's point.
+/// One member of a group: its own small Program.
 #[derive(Clone, Debug)]
 pub struct Member {
-    /// The member's distance and colour, with the group's point as its point.
+    /// The member's distance and colour at the scene's point (lowering folds reads of the
+    /// group's point into reads of the scene's, so a member starts from the scene's point and
+    /// computes the group's own transform again).
     pub program: Program,
+    /// In the group's frame, at the group's point.
     pub bound: Bound,
     /// The primitives the member evaluates.
     pub primitives: u32,
@@ -146,7 +149,7 @@ pub enum NodeKind {
 /// A union of many members that an evaluator may prune (see the module comment).
 #[derive(Clone, Debug)]
 pub struct Group {
-    /// The point every member is evaluated at.
+    /// The point in the group's frame, where the bounds hold.
     pub point: Id,
     /// The union's distance and colour in the Program (the colour is gone from a Program
     /// sliced to its distance).

@@ -5,7 +5,7 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::super::group::{Bound, Combine, Group, MIN_MEMBERS, Member};
-use super::super::{Id, Inst, Outputs, Program};
+use super::super::{Id, Outputs, Program};
 use super::Lowered;
 
 /// A union seen during lowering, in the ids of the unsliced Program.
@@ -91,15 +91,8 @@ impl Groups {
             if cut.covered[p.distance.index()] {
                 continue;
             }
-            let Some(members) = p
-                .members
-                .iter()
-                .map(|m| cut.member(p.point, m))
-                .collect::<Option<Vec<Member>>>()
-            else {
-                continue;
-            };
-            cut.cover_cones(p.point, &p.members);
+            let members: Vec<Member> = p.members.iter().map(|m| cut.member(m)).collect();
+            cut.cover_cones(&p.members);
             let combine = match p.smooth {
                 None => Combine::Union,
                 Some(k) => Combine::SmoothUnion {
@@ -142,9 +135,10 @@ impl<'p> Cutter<'p> {
         }
     }
 
-    /// The instructions `m`'s distance and colour need, from `point` on, in order; `None` if
-    /// they read the scene's point other than through `point`.
-    fn cone(&mut self, point: Id, m: &Lowered) -> Option<Vec<Id>> {
+    /// The instructions `m`'s distance and colour need, in order, down to the scene's point:
+    /// lowering folds reads of the group's point into reads of the scene's (the `y` of a
+    /// rotation about Y is the scene's `y`), so a member starts from the scene's point.
+    fn cone(&mut self, m: &Lowered) -> Vec<Id> {
         self.cones += 1;
         let mark = self.cones;
         let mut cone = Vec::new();
@@ -157,14 +151,7 @@ impl<'p> Cutter<'p> {
             }
         }
         while let Some(id) = stack.pop() {
-            if id == point {
-                continue;
-            }
-            let inst = self.program.inst(id);
-            if inst == Inst::Point {
-                return None;
-            }
-            for a in inst.args() {
+            for a in self.program.inst(id).args() {
                 if self.stamp[a.index()] != mark {
                     self.stamp[a.index()] = mark;
                     cone.push(a);
@@ -173,20 +160,16 @@ impl<'p> Cutter<'p> {
             }
         }
         cone.sort_unstable();
-        Some(cone)
+        cone
     }
 
-    fn member(&mut self, point: Id, m: &Lowered) -> Option<Member> {
-        let cone = self.cone(point, m)?;
+    fn member(&mut self, m: &Lowered) -> Member {
+        let cone = self.cone(m);
         let mut insts = Vec::with_capacity(cone.len());
         let mut types = Vec::with_capacity(cone.len());
         for (new, &id) in cone.iter().enumerate() {
             self.remap[id.index()] = Id(new as u32);
-            let inst = if id == point {
-                Inst::Point
-            } else {
-                self.program.inst(id).map_args(|a| self.remap[a.index()])
-            };
+            let inst = self.program.inst(id).map_args(|a| self.remap[a.index()]);
             insts.push(inst);
             types.push(self.program.ty(id));
         }
@@ -202,16 +185,18 @@ impl<'p> Cutter<'p> {
             shapes: vec![(distance, m.info.clone())],
             groups: Vec::new(),
         };
-        Some(Member {
+        Member {
             program,
             bound: Bound::of(&m.info),
             primitives: m.info.primitives,
-        })
+        }
     }
 
-    fn cover_cones(&mut self, point: Id, members: &[Lowered]) {
+    /// Marks what the members compute (the point's own cone with it: no union's distance is
+    /// in there).
+    fn cover_cones(&mut self, members: &[Lowered]) {
         for m in members {
-            for id in self.cone(point, m).expect("cut before") {
+            for id in self.cone(m) {
                 self.covered[id.index()] = true;
             }
         }
