@@ -8,7 +8,7 @@
 use glam::DVec3;
 
 use super::{Lane, Lanes, Tape, Value, Wanted, apply};
-use crate::program::group::{Combine, Group, Node, NodeKind, SMOOTH_SLACK};
+use crate::program::group::{Combine, Group, Node, NodeKind, Outside, SMOOTH_SLACK};
 use crate::program::{Id, Program};
 
 /// What a pruned evaluation of a Tape runs: its instructions outside the groups, in order,
@@ -68,55 +68,20 @@ impl Pruning {
         if groups.is_empty() {
             return None;
         }
-        let n = program.len();
-        // A group computes its outputs from its point, so only outputs after the point are
-        // its own: a union's colour can fold to a value computed earlier (every member
-        // white), and the group's step must come after its point.
-        let outputs = |g: &Group| {
-            let own = |id: &Id| *id > g.point;
-            Some(g.distance)
-                .filter(own)
-                .into_iter()
-                .chain(g.color.filter(own).filter(|_| own(&g.distance)))
-        };
-        let mut output_of = vec![u32::MAX; n];
-        for (g, group) in groups.iter().enumerate() {
-            for out in outputs(group) {
-                output_of[out.index()] = g as u32;
-            }
-        }
-        // What the roots need, with each group's outputs computed from its point alone.
-        let mut live = vec![false; n];
-        for r in roots {
-            live[r.index()] = true;
-        }
-        for i in (0..n).rev() {
-            if !live[i] {
-                continue;
-            }
-            match output_of[i] {
-                u32::MAX => {
-                    for a in program.insts()[i].args() {
-                        live[a.index()] = true;
-                    }
-                }
-                g => live[groups[g as usize].point.index()] = true,
-            }
-        }
+        let outside = Outside::new(program, roots);
         let mut steps = Vec::new();
-        let mut placed: Vec<Option<u32>> = vec![None; groups.len()];
+        let mut placed = vec![false; groups.len()];
         let mut tapes = Vec::new();
-        for i in (0..n).filter(|&i| live[i]) {
-            match output_of[i] {
-                u32::MAX => steps.push(Step::Inst(i as u32)),
-                g if placed[g as usize].is_none() => {
-                    placed[g as usize] = Some(tapes.len() as u32);
+        for i in (0..program.len()).filter(|&i| outside.live[i]) {
+            match outside.group_of(Id::new(i)) {
+                None => steps.push(Step::Inst(i as u32)),
+                Some(g) if !placed[g] => {
+                    placed[g] = true;
                     steps.push(Step::Group(tapes.len() as u32));
-                    let group = &groups[g as usize];
-                    let color = outputs(group).nth(1);
-                    tapes.push(GroupTape::new(group, color));
+                    let group = &groups[g];
+                    tapes.push(GroupTape::new(group, group.own_outputs()[1]));
                 }
-                _ => {}
+                Some(_) => {}
             }
         }
         let grouped: u64 = tapes

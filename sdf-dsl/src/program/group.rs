@@ -264,4 +264,62 @@ impl Group {
     pub fn primitives(&self) -> u64 {
         self.members.iter().map(|m| m.primitives as u64).sum()
     }
+
+    /// The outputs the group computes, distance and colour: those after its point. A union's
+    /// colour can fold to a value made before it (every member white, and a translation by
+    /// (1, 1, 1) made that white first), and the group must run after its point; a union
+    /// whose distance came before its point computes nothing.
+    pub fn own_outputs(&self) -> [Option<Id>; 2] {
+        let own = |id: &Id| *id > self.point;
+        match Some(self.distance).filter(own) {
+            None => [None, None],
+            distance => [distance, self.color.filter(own)],
+        }
+    }
+}
+
+/// What a pruned evaluation computes outside the groups: the instructions that the roots need
+/// with each group's own outputs computed from its point alone.
+pub struct Outside {
+    /// Per instruction: needed outside the groups, or a group's own output.
+    pub live: Vec<bool>,
+    group_of: Vec<u32>,
+}
+
+impl Outside {
+    pub fn new(program: &Program, roots: &[Id]) -> Outside {
+        let n = program.len();
+        let mut group_of = vec![u32::MAX; n];
+        for (g, group) in program.groups().iter().enumerate() {
+            for out in group.own_outputs().into_iter().flatten() {
+                group_of[out.index()] = g as u32;
+            }
+        }
+        let mut live = vec![false; n];
+        for r in roots {
+            live[r.index()] = true;
+        }
+        for i in (0..n).rev() {
+            if !live[i] {
+                continue;
+            }
+            match group_of[i] {
+                u32::MAX => {
+                    for a in program.insts()[i].args() {
+                        live[a.index()] = true;
+                    }
+                }
+                g => live[program.groups()[g as usize].point.index()] = true,
+            }
+        }
+        Outside { live, group_of }
+    }
+
+    /// The group whose own output `id` is.
+    pub fn group_of(&self, id: Id) -> Option<usize> {
+        match self.group_of[id.index()] {
+            u32::MAX => None,
+            g => Some(g as usize),
+        }
+    }
 }

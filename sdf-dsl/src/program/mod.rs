@@ -32,6 +32,10 @@ impl Id {
     pub fn index(self) -> usize {
         self.0 as usize
     }
+    /// The id of instruction `index`.
+    pub fn new(index: usize) -> Id {
+        Id(index as u32)
+    }
 }
 
 impl fmt::Display for Id {
