@@ -25,8 +25,9 @@ pub struct Stats {
     pub first_frame_ms: f64,
     /// Field evaluations a pixel, the cone pre-pass's shared out.
     pub evaluations_per_pixel: f64,
-    /// Primitive formulas and bound tests a pixel.
-    pub primitive_evaluations_per_pixel: f64,
+    /// Primitive formulas and bound tests a pixel (null where not counted: the GPU's pruned
+    /// kernel does not count them).
+    pub primitive_evaluations_per_pixel: Option<f64>,
     /// The scene's primitives.
     pub primitives: u64,
     /// Whether the field was evaluated pruned.
@@ -59,7 +60,7 @@ impl Stats {
         eprintln!(
             "stats: {} x {} on {}, method {}\n\
              stats:   GPU frame {gpu}; scene to validated WGSL {:.1} ms; scene to first frame {:.1} ms\n\
-             stats:   {:.2} evaluations a pixel; {:.1} primitive evaluations a pixel of {} primitives ({})",
+             stats:   {:.2} evaluations a pixel; {} primitive evaluations a pixel of {} primitives ({})",
             self.width,
             self.height,
             self.adapter,
@@ -67,7 +68,8 @@ impl Stats {
             self.wgsl_ms,
             self.first_frame_ms,
             self.evaluations_per_pixel,
-            self.primitive_evaluations_per_pixel,
+            self.primitive_evaluations_per_pixel
+                .map_or("uncounted".to_string(), |n| format!("{n:.1}")),
             self.primitives,
             if self.pruned { "pruned" } else { "not pruned" },
         );

@@ -19,4 +19,6 @@ pub mod wgsl;
 pub use error::CodegenError;
 pub use kernel::{Kernel, KernelOptions, emit_kernel};
 pub use validate::validate_wgsl;
-pub use wgsl::{SceneWgsl, UniformField, UniformLayout, WgslOptions, emit_scene};
+pub use wgsl::{
+    SceneTable, SceneWgsl, TableBinding, UniformField, UniformLayout, WgslOptions, emit_scene,
+};

@@ -167,8 +167,9 @@ pub struct Render<F: Float = f32> {
     /// counts).
     pub prepass_evaluations: u64,
     /// Primitive evaluations of the whole render, the pre-pass's included: every primitive
-    /// formula and every bound test that ran.
-    pub primitive_evaluations: u64,
+    /// formula and every bound test that ran (`None` where they were not counted: the GPU's
+    /// pruned kernel does not count them).
+    pub primitive_evaluations: Option<u64>,
     /// Whether the field was evaluated pruned (the scene has groups and the settings allow).
     pub pruned: bool,
 }
@@ -178,9 +179,10 @@ impl<F: Float> Render<F> {
         &self.pixels[(y * self.width + x) as usize]
     }
 
-    /// Mean primitive evaluations per pixel, the pre-pass's shared out.
-    pub fn primitive_evaluations_per_pixel(&self) -> f64 {
-        self.primitive_evaluations as f64 / self.pixels.len().max(1) as f64
+    /// Mean primitive evaluations per pixel, the pre-pass's shared out, where counted.
+    pub fn primitive_evaluations_per_pixel(&self) -> Option<f64> {
+        self.primitive_evaluations
+            .map(|n| n as f64 / self.pixels.len().max(1) as f64)
     }
 
     /// Mean evaluations per pixel, the pre-pass's shared out.

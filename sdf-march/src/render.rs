@@ -122,7 +122,7 @@ pub fn render_with_progress<F: Float>(
         height: h,
         pixels,
         prepass_evaluations: starts.tiles.iter().map(|s| s.1 as u64).sum(),
-        primitive_evaluations: primitive_evaluations.into_inner(),
+        primitive_evaluations: Some(primitive_evaluations.into_inner()),
         pruned: tapes.is_pruned(),
     })
 }

@@ -179,7 +179,7 @@ fn unpruned_renders_count_every_primitive_at_every_evaluation() {
     let render = march::render::<f32>(&program, &view).expect("renders");
     let evaluations: u64 = render.pixels.iter().map(|p| p.evaluations as u64).sum();
     let all = evaluations + render.prepass_evaluations;
-    assert_eq!(render.primitive_evaluations, all * 41);
+    assert_eq!(render.primitive_evaluations, Some(all * 41));
 }
 
 /// At least 30 times fewer primitive evaluations than unpruned on the 10,000-primitive grid
@@ -198,10 +198,11 @@ fn pruning_evaluates_thirty_times_fewer_primitives_on_a_big_grid() {
         let render = march::render::<f32>(&program, &view).expect("renders");
         let evaluations: u64 = render.pixels.iter().map(|p| p.evaluations as u64).sum();
         let unpruned = (evaluations + render.prepass_evaluations) * program.primitives();
-        let ratio = unpruned as f64 / render.primitive_evaluations as f64;
+        let counted = render.primitive_evaluations.expect("the CPU counts");
+        let ratio = unpruned as f64 / counted as f64;
         eprintln!(
             "{name}: {:.1} primitive evaluations a pixel pruned, {:.0} unpruned: {ratio:.1}x",
-            render.primitive_evaluations_per_pixel(),
+            counted as f64 / render.pixels.len() as f64,
             unpruned as f64 / render.pixels.len() as f64
         );
         assert!(ratio >= factor, "{name}: only {ratio:.1}x fewer");
@@ -229,4 +230,74 @@ fn a_group_whose_colour_folds_to_an_earlier_value_runs_after_its_point() {
         let view = view(&scene, 24, 18, method, Lighting::default());
         same_bits::<f32>("moved white union", &program, &view);
     }
+}
+
+/// The GPU runs the same pruning: its renders of big scenes and of every case inside a group
+/// cross-check against the f64 mirror with nothing unexplained, and say they were pruned.
+#[test]
+fn pruned_kernels_cross_check_with_nothing_unexplained() {
+    let Some(gpu) = sdf_tests::conformance::gpu() else {
+        return;
+    };
+    // Every method on the big scenes; one method each on every eighth case (each kernel is a
+    // pipeline for lavapipe to compile).
+    let mut scenes = vec![
+        ("grid".to_string(), scenes::grid(300), Method::ALL.to_vec()),
+        ("molecule".to_string(), scenes::molecule(150, 11), Method::ALL.to_vec()),
+    ];
+    for (i, case) in catalogue::all().enumerate().filter(|(i, _)| i % 8 == 0) {
+        let scene = sdf_dsl::parse_scene(case.source).expect("parses");
+        let members = copies(&scene.shape);
+        let shape = match i % 2 {
+            0 => union_all(members),
+            _ => smooth_union_all(0.4, members).rotate_y(0.3),
+        };
+        let scene = Scene {
+            shape,
+            camera: far_camera(),
+            light: scene.light,
+        };
+        let method = Method::ALL[i / 8 % Method::ALL.len()];
+        scenes.push((case.name.to_string(), scene, vec![method]));
+    }
+    let mut failures = Vec::new();
+    for (name, scene, methods) in &scenes {
+        let program = lower(&scene.shape).expect("lowers");
+        assert!(!program.groups().is_empty(), "{name}: a group");
+        for &method in methods {
+            let view = view(scene, 32, 24, method, lighting_of(0));
+            let frame = gpu.render(&program, &view).expect("renders");
+            assert!(frame.render.pruned, "{name}: pruned on the GPU");
+            let report =
+                sdf_runtime::check::cross_check(&program, &view, &frame.render, gpu.adapter())
+                    .expect("checks");
+            if !report.passed() {
+                failures.push(format!("{name} ({}): {}", method.name(), report.summary()));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The kernel carries each form of member once and the members as data: ten times the
+/// primitives, about the same kernel.
+#[test]
+fn the_kernel_does_not_grow_with_the_primitives() {
+    use sdf_codegen::kernel::{KernelOptions, emit_kernel};
+    let size = |n: usize| {
+        let program = lower(&scenes::grid(n).shape).expect("lowers");
+        let kernel = emit_kernel(&program, &KernelOptions::default()).expect("emits");
+        let table = kernel.scene.table.as_ref().map_or(0, |t| t.data.len());
+        (kernel.source.len(), table)
+    };
+    let (small, small_table) = size(100);
+    let (big, big_table) = size(1_000);
+    assert!(
+        big < small + small / 10,
+        "{small} bytes for 100, {big} for 1,000"
+    );
+    assert!(
+        big_table > 9 * small_table,
+        "{small_table} against {big_table} numbers"
+    );
 }

@@ -28,7 +28,7 @@ pub use layout::{
 use sdf_dsl::Program;
 use sdf_march::{Lighting, Method};
 
-use crate::wgsl::{SceneWgsl, WgslOptions, emit_scene};
+use crate::wgsl::{SceneWgsl, TableBinding, WgslOptions, emit_scene};
 use crate::{CodegenError, validate_wgsl};
 
 /// The threads of one workgroup, as (x, y): one thread per pixel.
@@ -107,6 +107,12 @@ impl PartialEq for Kernel {
     }
 }
 
+/// Where kernels read the scene's table: a storage buffer beside the parameters.
+pub const SCENE_TABLE: TableBinding = TableBinding::Storage {
+    group: 1,
+    binding: 1,
+};
+
 /// Prints the raymarch kernel of `program` and validates it with naga.
 pub fn emit_kernel(program: &Program, options: &KernelOptions) -> Result<Kernel, CodegenError> {
     let scene = emit_scene(
@@ -114,6 +120,7 @@ pub fn emit_kernel(program: &Program, options: &KernelOptions) -> Result<Kernel,
         &WgslOptions {
             prefix: "scene_".into(),
             gradient: options.lighting.normals == sdf_march::NormalMethod::Gradient,
+            table: SCENE_TABLE,
             ..WgslOptions::default()
         },
     )?;
@@ -139,6 +146,7 @@ pub fn emit_sampler(program: &Program) -> Result<Kernel, CodegenError> {
         program,
         &WgslOptions {
             prefix: "scene_".into(),
+            table: SCENE_TABLE,
             ..WgslOptions::default()
         },
     )?;

@@ -356,6 +356,15 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
         .expect("writing to a String"),
         None => h.push_str("// The scene has no parameters.\n"),
     }
+    if let Some((group, binding)) = scene.table.as_ref().and_then(|t| t.binding) {
+        writeln!(
+            h,
+            "// @group({group}) @binding({binding}) var<storage, read> scene_table: array<f32>: the\n\
+             //   scene's table ({} numbers: its groups' members and bounds, as the runtime fills it).",
+            scene.table.as_ref().map_or(0, |t| t.data.len())
+        )
+        .expect("writing to a String");
+    }
     h.push_str(
         "// The static parts of this kernel are sdf-codegen/src/kernel/*.wgsl; it mirrors\n\
          // sdf_march line for line.\n//\n",

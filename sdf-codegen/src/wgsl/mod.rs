@@ -8,11 +8,13 @@
 
 mod chunk;
 mod gradient;
+mod groups;
 mod names;
 mod outline;
 
 use std::fmt::Write;
 
+use sdf_dsl::program::group::Outside;
 use sdf_dsl::program::{Binary, Id, Inst, Program, Ty, Unary};
 
 use crate::{CodegenError, validate_wgsl};
@@ -31,6 +33,28 @@ pub struct WgslOptions {
     /// Also print `{prefix}sdf_grad`, the forward-mode gradient (for analytic normals). Off by
     /// default: the kernel asks for it only when it computes normals that way.
     pub gradient: bool,
+    /// Where the table of a scene with groups lives (`Program::groups`: unions of many
+    /// members, evaluated from the members their bounds cannot rule out).
+    pub table: TableBinding,
+}
+
+/// Where the scene's table (its groups' members and bounds) lives.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TableBinding {
+    /// A `const` array in the module: no binding, so standalone functions stay
+    /// self-contained (drivers may copy it per invocation: for correctness, not speed).
+    #[default]
+    Const,
+    /// `var<storage, read> {prefix}table: array<f32>` at this group and binding.
+    Storage { group: u32, binding: u32 },
+}
+
+/// The scene's table, for a scene with groups.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneTable {
+    pub data: Vec<f32>,
+    /// `Some((group, binding))` where it is a storage buffer to bind.
+    pub binding: Option<(u32, u32)>,
 }
 
 impl Default for WgslOptions {
@@ -41,6 +65,7 @@ impl Default for WgslOptions {
             group: 1,
             binding: 0,
             gradient: false,
+            table: TableBinding::Const,
         }
     }
 }
@@ -88,6 +113,8 @@ pub struct SceneWgsl {
     pub sdf_grad: Option<String>,
     /// The parameter uniform, if the scene reads any parameter.
     pub uniforms: Option<UniformLayout>,
+    /// The table of the scene's groups, if it has any.
+    pub table: Option<SceneTable>,
 }
 
 /// Prints the scene's functions and validates them with naga.
@@ -131,8 +158,47 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
     )
     .unwrap();
 
+    // Groups: their functions, the table they read, and calls in place of their outputs.
+    let outside = Outside::new(program, &[out.distance, out.color]);
+    let used: Vec<bool> = program
+        .groups()
+        .iter()
+        .map(|g| g.own_outputs()[0].is_some_and(|d| outside.live[d.index()]))
+        .collect();
+    let table_name = format!("{p}table");
+    let groups = groups::print(program, &used, uniforms.as_ref(), p, &table_name);
+    let table = (!groups.table.is_empty()).then(|| {
+        let binding = match options.table {
+            TableBinding::Const => {
+                let values: Vec<String> = groups.table.iter().map(|&v| literal(v)).collect();
+                writeln!(
+                    src,
+                    "const {table_name} = array<f32, {}>({});\n",
+                    values.len(),
+                    values.join(", ")
+                )
+                .unwrap();
+                None
+            }
+            TableBinding::Storage { group, binding } => {
+                writeln!(
+                    src,
+                    "@group({group}) @binding({binding}) var<storage, read> {table_name}: array<f32>;\n"
+                )
+                .unwrap();
+                Some((group, binding))
+            }
+        };
+        SceneTable {
+            data: groups.table.clone(),
+            binding,
+        }
+    });
+    src.push_str(&groups.functions);
+
     let mut printer = Printer::new(program, uniforms.as_ref());
-    printer.outline(&mut src, p, out.distance);
+    printer.outline(&mut src, p, &outside_of(program, out.distance));
+    printer.group_calls(&groups.calls, false);
     let body = printer.statements(&[out.distance], true);
     chunk::function(&mut src, &sdf, "f32", body, &printer.operand(out.distance));
 
@@ -145,6 +211,7 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
     if color_varies {
         // Colour needs the distances of every operand: printed in full, without helpers.
         printer.clear_inlining();
+        printer.group_calls(&groups.calls, true);
         let body = printer.statements(&[out.distance, out.color], true);
         let ret = format!(
             "{sample}({}, {})",
@@ -172,7 +239,13 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
         sample,
         sdf_grad,
         uniforms,
+        table,
     })
+}
+
+/// What the distance needs outside its groups.
+fn outside_of(program: &Program, root: Id) -> Vec<bool> {
+    Outside::new(program, &[root]).live
 }
 
 fn header(
@@ -271,20 +344,23 @@ pub(crate) struct Printer<'a> {
     /// For each value written in place of its only use (in the function being printed): its
     /// parenthesised text and how deep it nests.
     inlined: Vec<Option<(String, u32)>>,
-    /// Values computed by a call of an outlined helper: the call.
+    /// Values computed by a call of an outlined helper or a group: the call.
     calls: Vec<Option<String>>,
+    /// The value a group's call reads (its point), which must be computed before it.
+    call_inputs: Vec<Option<Id>>,
     /// Operands printed under another name: (instruction, operand position) to the name of a
-    /// helper's parameter, inside that helper.
-    arg_names: rustc_hash::FxHashMap<(Id, u8), String>,
+    /// helper's parameter, inside that helper (or a table read, inside a group's form).
+    pub(crate) arg_names: rustc_hash::FxHashMap<(Id, u8), String>,
 }
 
 impl<'a> Printer<'a> {
-    fn new(program: &'a Program, uniforms: Option<&'a UniformLayout>) -> Printer<'a> {
+    pub(crate) fn new(program: &'a Program, uniforms: Option<&'a UniformLayout>) -> Printer<'a> {
         Printer {
             program,
             uniforms,
             inlined: vec![None; program.len()],
             calls: vec![None; program.len()],
+            call_inputs: vec![None; program.len()],
             arg_names: Default::default(),
         }
     }
@@ -293,13 +369,36 @@ impl<'a> Printer<'a> {
     pub(crate) fn clear_inlining(&mut self) {
         self.inlined = vec![None; self.program.len()];
         self.calls = vec![None; self.program.len()];
+        self.call_inputs = vec![None; self.program.len()];
+    }
+
+    /// Computes each printed group's own outputs by a call of its function: the distance
+    /// alone, or (`color`) distance and colour from the full one.
+    fn group_calls(&mut self, calls: &[Option<groups::GroupCall>], color: bool) {
+        for (group, call) in self.program.groups().iter().zip(calls) {
+            let Some(call) = call else { continue };
+            let [distance, own_color] = group.own_outputs();
+            let q = self.operand(group.point);
+            let mut set = |id: Id, text: String| {
+                self.calls[id.index()] = Some(text);
+                self.call_inputs[id.index()] = Some(group.point);
+            };
+            match (distance, own_color) {
+                (Some(d), Some(c)) if color => {
+                    set(d, format!("{}(p, {q}).distance", call.full));
+                    set(c, format!("{}(p, {q}).color", call.full));
+                }
+                (Some(d), _) => set(d, format!("{}(p, {q})", call.distance)),
+                _ => {}
+            }
+        }
     }
 
     /// Prints the outlined helpers of the distance function and makes their instances calls.
-    fn outline(&mut self, out: &mut String, prefix: &str, root: Id) {
+    /// The helpers of the instructions `live` marks (the distance's, outside its groups).
+    fn outline(&mut self, out: &mut String, prefix: &str, live: &[bool]) {
         let program = self.program;
-        let live = program.live(&[root]);
-        let helpers = outline::find(program, &live);
+        let helpers = outline::find(program, live);
         for (n, helper) in helpers.iter().enumerate() {
             let name = format!("{prefix}sdf_h{n}");
             let first = &helper.instances[0];
@@ -342,6 +441,9 @@ impl<'a> Printer<'a> {
         let order = self.schedule(roots);
         let mut uses = vec![0u32; program.len()];
         for &id in &order {
+            if let Some(input) = self.call_inputs[id.index()] {
+                uses[input.index()] += 2;
+            }
             if self.calls[id.index()].is_none() {
                 // An extraction is written out at every use of its own, so a vector read
                 // through one is never used "once": it keeps its name.
@@ -405,6 +507,10 @@ impl<'a> Printer<'a> {
                         if self.calls[id.index()].is_none() {
                             let args: Vec<Id> = program.inst(id).args().collect();
                             stack.extend(args.into_iter().rev().filter(|a| state[a.index()] == 0));
+                        } else if let Some(input) = self.call_inputs[id.index()]
+                            && state[input.index()] == 0
+                        {
+                            stack.push(input);
                         }
                     }
                     1 => {

@@ -281,6 +281,14 @@ impl Program {
     pub fn groups(&self) -> &[Group] {
         &self.groups
     }
+    /// The Program with no groups: every evaluator evaluates all of it.
+    pub fn without_groups(&self) -> Program {
+        Program {
+            groups: Vec::new(),
+            ..self.clone()
+        }
+    }
+
     /// The primitives the scene evaluates at every point, unpruned.
     pub fn primitives(&self) -> u64 {
         self.info().primitives as u64

@@ -2,11 +2,12 @@
 //! slots (the pre-pass, the depth pass, then one per band), the output, the tile starts, the
 //! depth range, a bind group per slot, and the compute pass that dispatches them.
 
-use sdf_codegen::UniformLayout;
 use sdf_codegen::kernel::{FRAME_SIZE, Frame, Pass, TILE_START_SIZE, Tile, WORKGROUP};
+use sdf_codegen::{SceneTable, UniformLayout};
 use sdf_march::{Marching, Picture, View, prepass};
 
 use super::renderer::Output;
+use super::scene::{SceneBindings, SceneGroup};
 use super::{Gpu, GpuError, Timer};
 
 /// Uniform slots are this far apart (wgpu's largest uniform offset alignment).
@@ -17,7 +18,7 @@ const SLOT: u64 = 256;
 pub(super) struct StageKernel {
     pub(super) pipeline: wgpu::ComputePipeline,
     pub(super) frame_layout: wgpu::BindGroupLayout,
-    pub(super) params: Option<(u32, wgpu::Buffer, wgpu::BindGroup)>,
+    pub(super) params: Option<SceneGroup>,
     pub(super) uniforms: Option<UniformLayout>,
     pub(super) target: Option<Target>,
 }
@@ -62,38 +63,26 @@ impl StageKernel {
         gpu: &Gpu,
         source: wgpu::ShaderSource<'_>,
         uniforms: Option<UniformLayout>,
+        table: Option<&SceneTable>,
     ) -> Result<StageKernel, GpuError> {
         let frame_layout = gpu.frame_layout()?;
-        let params_layout = match &uniforms {
-            Some(_) => Some(gpu.params_layout()?),
+        let scene = SceneBindings {
+            uniforms: uniforms.as_ref(),
+            table,
+        };
+        let scene_layout = match scene.group() {
+            Some(group) => Some((group, gpu.scene_layout(scene)?)),
             None => None,
         };
         let mut layouts: Vec<Option<&wgpu::BindGroupLayout>> = vec![Some(&frame_layout)];
-        if let (Some(u), Some(layout)) = (&uniforms, &params_layout) {
-            layouts.resize(u.group as usize + 1, None);
-            layouts[u.group as usize] = Some(layout);
+        if let Some((group, layout)) = &scene_layout {
+            layouts.resize(*group as usize + 1, None);
+            layouts[*group as usize] = Some(layout);
         }
         let pipeline = gpu.pipeline("raymarch", source, Some(&layouts))?;
-        let params = match (&uniforms, params_layout) {
-            (Some(u), Some(layout)) => {
-                let buffer = gpu.buffer(
-                    "parameters",
-                    u.size as u64,
-                    wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                )?;
-                let group = gpu.checked(GpuError::Runtime, || {
-                    gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                        label: Some("parameters"),
-                        layout: &layout,
-                        entries: &[wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: buffer.as_entire_binding(),
-                        }],
-                    })
-                })?;
-                Some((u.group, buffer, group))
-            }
-            _ => None,
+        let params = match &scene_layout {
+            Some((_, layout)) => gpu.scene_group(layout, scene, &[])?,
+            None => None,
         };
         Ok(StageKernel {
             pipeline,
@@ -114,14 +103,7 @@ impl StageKernel {
         height: u32,
         bytes_per_pixel: u64,
         band_bytes: u64,
-    ) -> Result<
-        (
-            &wgpu::ComputePipeline,
-            Option<&(u32, wgpu::Buffer, wgpu::BindGroup)>,
-            &mut Target,
-        ),
-        GpuError,
-    > {
+    ) -> Result<(&wgpu::ComputePipeline, Option<&SceneGroup>, &mut Target), GpuError> {
         if self.target.as_ref().map(|t| t.size) != Some((width, height)) {
             self.target = None;
             self.target = Some(Target::new(
@@ -274,7 +256,7 @@ impl Target {
 /// pixels, and the depth picture's second pass, in workgroups of `workgroup`.
 pub(super) struct Prepared<'k> {
     pub(super) pipeline: &'k wgpu::ComputePipeline,
-    pub(super) params: Option<&'k (u32, wgpu::Buffer, wgpu::BindGroup)>,
+    pub(super) params: Option<&'k SceneGroup>,
     pub(super) target: &'k mut Target,
     pub(super) marching: Marching,
     pub(super) output: Output,
@@ -288,7 +270,14 @@ impl Prepared<'_> {
 }
 
 pub(super) fn write_params(gpu: &Gpu, kernel: &StageKernel, view: &View) {
-    if let (Some(u), Some((_, buffer, _))) = (&kernel.uniforms, &kernel.params) {
+    if let (
+        Some(u),
+        Some(SceneGroup {
+            params: Some(buffer),
+            ..
+        }),
+    ) = (&kernel.uniforms, &kernel.params)
+    {
         gpu.queue
             .write_buffer(buffer, 0, &super::param_bytes(u, &view.params));
     }
@@ -353,8 +342,8 @@ pub(super) fn encode_pass(
         timestamp_writes,
     });
     pass.set_pipeline(frame.pipeline);
-    if let Some((group, _, bind)) = frame.params {
-        pass.set_bind_group(*group, bind, &[]);
+    if let Some(scene) = frame.params {
+        pass.set_bind_group(scene.group, &scene.bind, &[]);
     }
     let (w, h) = target.size;
     let groups = |size: [u32; 2]| {

@@ -8,6 +8,7 @@
 mod frame;
 mod renderer;
 mod sampler;
+mod scene;
 mod trace;
 
 use std::borrow::Cow;
@@ -324,22 +325,6 @@ impl Gpu {
         })
     }
 
-    /// The scene's parameter group: one uniform at binding 0.
-    fn params_layout(&self) -> Result<wgpu::BindGroupLayout, GpuError> {
-        self.checked(GpuError::Runtime, || {
-            self.device
-                .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                    label: Some("parameters"),
-                    entries: &[wgpu::BindGroupLayoutEntry {
-                        binding: 0,
-                        visibility: wgpu::ShaderStages::COMPUTE,
-                        ty: UNIFORM,
-                        count: None,
-                    }],
-                })
-        })
-    }
-
     fn uniform(&self, label: &str, bytes: &[u8]) -> Result<wgpu::Buffer, GpuError> {
         self.checked(GpuError::Runtime, || {
             self.device
@@ -351,20 +336,22 @@ impl Gpu {
         })
     }
 
-    /// The scene's parameter uniform as a new buffer (see [`param_bytes`]); `None` when the
-    /// scene has no parameters.
-    fn params(
+    /// The scene's group of `kernel` for a pipeline whose layout came from its shader.
+    fn scene_group_of(
         &self,
-        layout: Option<&UniformLayout>,
+        pipeline: &wgpu::ComputePipeline,
+        scene: &sdf_codegen::SceneWgsl,
         values: &[f32],
-    ) -> Result<Option<(u32, wgpu::Buffer)>, GpuError> {
-        let Some(u) = layout else {
+    ) -> Result<Option<scene::SceneGroup>, GpuError> {
+        let bindings = scene::SceneBindings {
+            uniforms: scene.uniforms.as_ref(),
+            table: scene.table.as_ref(),
+        };
+        let Some(group) = bindings.group() else {
             return Ok(None);
         };
-        Ok(Some((
-            u.group,
-            self.uniform("parameters", &param_bytes(u, values))?,
-        )))
+        let layout = pipeline.get_bind_group_layout(group);
+        self.scene_group(&layout, bindings, values)
     }
 
     /// Bind group 0 with `entries` at bindings 0, 1, ..., and the parameter group if any,
@@ -373,7 +360,7 @@ impl Gpu {
         &self,
         pipeline: &wgpu::ComputePipeline,
         entries: &[wgpu::BindingResource<'_>],
-        params: Option<&(u32, wgpu::Buffer)>,
+        scene: Option<&scene::SceneGroup>,
     ) -> Result<Vec<(u32, wgpu::BindGroup)>, GpuError> {
         self.checked(GpuError::Runtime, || {
             let entries: Vec<_> = entries
@@ -392,18 +379,8 @@ impl Gpu {
                     entries: &entries,
                 }),
             )];
-            if let Some((group, buffer)) = params {
-                groups.push((
-                    *group,
-                    self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                        label: Some("parameters"),
-                        layout: &pipeline.get_bind_group_layout(*group),
-                        entries: &[wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: buffer.as_entire_binding(),
-                        }],
-                    }),
-                ));
+            if let Some(scene) = scene {
+                groups.push((scene.group, scene.bind.clone()));
             }
             groups
         })

@@ -136,11 +136,21 @@ pub struct Drawn {
     pub gpu_ms: Option<f64>,
 }
 
+/// `program`, without its groups where `view` asks for no pruning (a renderer prunes the
+/// groups of the Program it is given).
+fn pruned_as<'p>(program: &'p Program, view: &View) -> std::borrow::Cow<'p, Program> {
+    match view.settings.prune {
+        true => std::borrow::Cow::Borrowed(program),
+        false => std::borrow::Cow::Owned(program.without_groups()),
+    }
+}
+
 impl Gpu {
     /// Renders `view` of `program` on this GPU: every pixel's full record.
     pub fn render(&self, program: &Program, view: &View) -> Result<GpuRender, GpuError> {
         view.validate_for(program)?;
-        self.renderer(program, &view.lighting, view.settings.method)?
+        let program = pruned_as(program, view);
+        self.renderer(&program, &view.lighting, view.settings.method)?
             .render(view)
     }
 
@@ -152,7 +162,8 @@ impl Gpu {
         picture: Picture,
     ) -> Result<GpuPicture, GpuError> {
         view.validate_for(program)?;
-        self.renderer(program, &view.lighting, view.settings.method)?
+        let program = pruned_as(program, view);
+        self.renderer(&program, &view.lighting, view.settings.method)?
             .picture(view, picture)
     }
 
@@ -189,7 +200,8 @@ impl Gpu {
         source: &str,
         uniforms: Option<UniformLayout>,
     ) -> Result<Renderer<'_>, GpuError> {
-        let kernel = StageKernel::new(self, wgpu::ShaderSource::Wgsl(source.into()), uniforms)?;
+        let source = wgpu::ShaderSource::Wgsl(source.into());
+        let kernel = StageKernel::new(self, source, uniforms, None)?;
         Ok(Renderer {
             gpu: self,
             generated: false,
@@ -291,8 +303,11 @@ impl Renderer<'_> {
             }
             None => 0,
         };
-        // The kernel evaluates every primitive at every evaluation.
-        let primitives = self.compiled.as_ref().map_or(0, |c| c.2.primitives());
+        // Unpruned, the kernel evaluates every primitive at every evaluation; pruned, it does
+        // not count them (yet).
+        let program = self.compiled.as_ref().map(|c| &c.2);
+        let pruned = program.is_some_and(|p| !p.groups().is_empty());
+        let primitives = program.map_or(0, |p| p.primitives());
         let evaluations: u64 = pixels.iter().map(|p| p.evaluations as u64).sum();
         Ok(GpuRender {
             render: Render {
@@ -300,8 +315,9 @@ impl Renderer<'_> {
                 height: h,
                 pixels,
                 prepass_evaluations,
-                primitive_evaluations: (evaluations + prepass_evaluations) * primitives,
-                pruned: false,
+                primitive_evaluations: (!pruned)
+                    .then_some((evaluations + prepass_evaluations) * primitives),
+                pruned,
             },
             adapter: gpu.adapter.clone(),
             timing: Timing {
@@ -616,6 +632,7 @@ impl Renderer<'_> {
                 self.gpu,
                 naga_source(kernel.module),
                 kernel.scene.uniforms,
+                kernel.scene.table.as_ref(),
             )?);
             self.pipelines += 1;
         }

@@ -18,7 +18,7 @@ impl Gpu {
     pub fn sample(&self, program: &Program, points: &[Vec3]) -> Result<Vec<f32>, GpuError> {
         let kernel = emit_sampler(program)?;
         let pipeline = self.pipeline("point sampler", naga_source(kernel.module), None)?;
-        let params = self.params(kernel.scene.uniforms.as_ref(), &[])?;
+        let params = self.scene_group_of(&pipeline, &kernel.scene, &[])?;
         let mut out = Vec::with_capacity(points.len());
         for chunk in points.chunks(CHUNK) {
             out.extend(self.sample_chunk(&pipeline, params.as_ref(), chunk)?);
@@ -29,7 +29,7 @@ impl Gpu {
     fn sample_chunk(
         &self,
         pipeline: &wgpu::ComputePipeline,
-        params: Option<&(u32, wgpu::Buffer)>,
+        params: Option<&super::scene::SceneGroup>,
         points: &[Vec3],
     ) -> Result<Vec<f32>, GpuError> {
         let n = points.len();

@@ -58,7 +58,7 @@ impl Gpu {
                 output.as_entire_binding(),
                 ray_buffer.as_entire_binding(),
             ],
-            self.params(kernel.scene.uniforms.as_ref(), &view.params)?
+            self.scene_group_of(&pipeline, &kernel.scene, &view.params)?
                 .as_ref(),
         )?;
         self.dispatch(&pipeline, &groups, [1, 1])?;

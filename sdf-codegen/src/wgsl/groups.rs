@@ -1,0 +1,590 @@
+//! Groups in WGSL: a union of many members evaluated from the members its bounds cannot rule
+//! out, the same algorithm as the CPU mirror's (`sdf_dsl::eval`, pruned), with the members as
+//! data so that the code does not grow with their count.
+//!
+//! Members whose instructions are the same up to their constants share a *form*: one function
+//! `{p}sdf_fN(p, b)` whose constants are read from the scene's table at `b`, in the order they
+//! occur. Each group is a function `{p}sdf_gN(p, q)` (and `_d` for the distance alone) that
+//! walks its tree of bounds from the table, nearest first for a union and in source order for
+//! a smooth union, as `sdf_dsl::program::group` describes, and calls each member's form. The
+//! table is one `array<f32>`: for each group its nodes (ten numbers each: the box's corners,
+//! the growth, whether exact, the children or the leaf's members), the members of its leaves,
+//! each member's form and table offset, the members' constants, and its unbounded members.
+//! Whole numbers are stored exactly as f32 (below 2^24).
+//!
+//! The bound tests run in f32 here and in f64 on the CPU: both are lower bounds, with
+//! [`MARGIN`] far above either's rounding, so the pictures are the same; which nodes a test
+//! skips, and so the count of primitive evaluations, may differ where a bound is within
+//! rounding of the running value.
+
+use std::fmt::Write;
+
+use rustc_hash::FxHashMap as HashMap;
+use sdf_dsl::program::group::{Bound, Combine, MARGIN, NodeKind, SMOOTH_SLACK};
+use sdf_dsl::program::{Id, Inst, Program, Ty};
+
+use super::{Printer, UniformLayout, literal};
+
+/// The text for numbers no field reaches: WGSL has no infinity.
+const HUGE: &str = "3.0e38";
+/// Numbers of a node in the table.
+const NODE: usize = 10;
+/// The deepest walk of a tree: two entries a level, trees of up to 2^30 leaves.
+const STACK: usize = 64;
+
+/// The groups' functions and the scene's table.
+pub(crate) struct Groups {
+    /// The forms', links', bound test's and groups' functions.
+    pub(crate) functions: String,
+    pub(crate) table: Vec<f32>,
+    /// For each group of the Program: its function names (full, distance) and point.
+    pub(crate) calls: Vec<Option<GroupCall>>,
+}
+
+pub(crate) struct GroupCall {
+    pub(crate) full: String,
+    pub(crate) distance: String,
+}
+
+/// A member's constants in occurrence order, and the text of its form's two functions' bodies
+/// (which identify the form).
+struct Cut {
+    constants: Vec<f32>,
+    full: String,
+    distance: String,
+}
+
+/// Prints the functions of the groups `used` of `program` (the others get none) reading the
+/// table `table`.
+pub(crate) fn print(
+    program: &Program,
+    used: &[bool],
+    uniforms: Option<&UniformLayout>,
+    prefix: &str,
+    table: &str,
+) -> Groups {
+    let p = prefix;
+    let sample = format!("{p}Sample");
+    let mut out = String::new();
+    let mut data: Vec<f32> = Vec::new();
+    let mut forms: HashMap<(String, String), u32> = HashMap::default();
+    let mut calls = Vec::new();
+    let mut any = false;
+    for (g, group) in program.groups().iter().enumerate() {
+        if !used[g] {
+            calls.push(None);
+            continue;
+        }
+        any = true;
+        let name = format!("{p}sdf_g{g}");
+        // The members: their forms (printed once) and constants.
+        let member_base = data.len();
+        data.resize(member_base + 2 * group.members.len(), 0.0);
+        for (m, member) in group.members.iter().enumerate() {
+            let cut = cut(&member.program, uniforms, table);
+            let next = forms.len() as u32;
+            let form = *forms
+                .entry((cut.full.clone(), cut.distance.clone()))
+                .or_insert_with(|| {
+                    write_form(&mut out, p, &sample, next, &cut);
+                    next
+                });
+            data[member_base + 2 * m] = form as f32;
+            data[member_base + 2 * m + 1] = data.len() as f32;
+            data.extend(&cut.constants);
+        }
+        let group_forms: Vec<u32> = {
+            let mut f: Vec<u32> = (0..group.members.len())
+                .map(|m| data[member_base + 2 * m] as u32)
+                .collect();
+            f.sort_unstable();
+            f.dedup();
+            f
+        };
+        let nodes = data.len();
+        for node in &group.nodes {
+            push_node(&mut data, &node.bound, node.kind);
+        }
+        let order = data.len();
+        data.extend(group.order.iter().map(|&m| m as f32));
+        let unbounded = data.len();
+        data.extend(group.unbounded.iter().map(|&m| m as f32));
+        let layout = Layout {
+            table,
+            members: member_base,
+            nodes,
+            order,
+            unbounded,
+            unbounded_len: group.unbounded.len(),
+        };
+        write_dispatch(&mut out, p, &name, &sample, &layout, &group_forms);
+        match &group.combine {
+            Combine::Union => write_union(&mut out, &name, &sample, p, &layout),
+            Combine::SmoothUnion { k, link } => {
+                write_link(&mut out, &name, &sample, link);
+                let skip = (*k as f64 * (1.0 + SMOOTH_SLACK)) as f32;
+                write_smooth(&mut out, &name, &sample, p, &layout, skip.next_up());
+            }
+        }
+        calls.push(Some(GroupCall {
+            distance: format!("{name}_d"),
+            full: name,
+        }));
+    }
+    if any {
+        let mut lower = String::new();
+        write_lower(&mut lower, p, table);
+        out.insert_str(0, &lower);
+    }
+    Groups {
+        functions: out,
+        table: data,
+        calls,
+    }
+}
+
+/// Where a group's parts lie in the table.
+struct Layout<'a> {
+    table: &'a str,
+    members: usize,
+    nodes: usize,
+    order: usize,
+    unbounded: usize,
+    unbounded_len: usize,
+}
+
+/// Whether a value of a member is one of its constants (a number or a vector of numbers).
+fn is_constant(program: &Program, id: Id) -> bool {
+    match program.inst(id) {
+        Inst::Const(_) => true,
+        Inst::Vec2(..) | Inst::Vec3(..) => program
+            .inst(id)
+            .args()
+            .all(|a| program.const_value(a).is_some()),
+        _ => false,
+    }
+}
+
+/// The lanes of a constant value.
+fn lanes(program: &Program, id: Id) -> Vec<f32> {
+    match program.inst(id) {
+        Inst::Const(bits) => vec![f32::from_bits(bits)],
+        inst => inst
+            .args()
+            .map(|a| program.const_value(a).expect("a constant lane"))
+            .collect(),
+    }
+}
+
+/// The text that reads a constant of `width` lanes at offset `k` after `b`.
+fn read(table: &str, k: usize, ty: Ty) -> String {
+    let at = |i: usize| format!("{table}[b + {}u]", k + i);
+    match ty {
+        Ty::Vec2 => format!("vec2<f32>({}, {})", at(0), at(1)),
+        Ty::Vec3 => format!("vec3<f32>({}, {}, {})", at(0), at(1), at(2)),
+        _ => at(0),
+    }
+}
+
+/// A member's form: its bodies with every constant operand read from the table.
+fn cut(member: &Program, uniforms: Option<&UniformLayout>, table: &str) -> Cut {
+    let mut printer = Printer::new(member, uniforms);
+    let mut constants = Vec::new();
+    let out = member.outputs();
+    let live = member.live(&[out.distance, out.color]);
+    let slot = |constants: &mut Vec<f32>, id: Id| {
+        let k = constants.len();
+        constants.extend(lanes(member, id));
+        read(table, k, member.ty(id))
+    };
+    for id in member.ids().filter(|id| live[id.index()]) {
+        if is_constant(member, id) {
+            continue;
+        }
+        let args: Vec<Id> = member.inst(id).args().collect();
+        for (pos, a) in args.into_iter().enumerate() {
+            if is_constant(member, a) {
+                let text = slot(&mut constants, a);
+                printer.arg_names.insert((id, pos as u8), text);
+            }
+        }
+    }
+    // An output that is itself a constant is read as one too.
+    let result = |printer: &Printer, constants: &mut Vec<f32>, id: Id| {
+        if is_constant(member, id) {
+            slot(constants, id)
+        } else {
+            printer.operand(id)
+        }
+    };
+    let body = |printer: &mut Printer, roots: &[Id]| {
+        let mut text = String::new();
+        for s in printer.statements(roots, true) {
+            writeln!(text, "    let {} = {};", s.name, s.text).unwrap();
+        }
+        text
+    };
+    let mut distance = body(&mut printer, &[out.distance]);
+    let d = result(&printer, &mut constants, out.distance);
+    writeln!(distance, "    return {d};").unwrap();
+    let mut full = body(&mut printer, &[out.distance, out.color]);
+    let (d, c) = (
+        result(&printer, &mut constants, out.distance),
+        result(&printer, &mut constants, out.color),
+    );
+    writeln!(full, "    return RESULT({d}, {c});").unwrap();
+    Cut {
+        constants,
+        full: renumbered(&full),
+        distance: renumbered(&distance),
+    }
+}
+
+/// `text` with its values (`v12`) named in order of first appearance (`v0`, `v1`, ...), so
+/// that members whose instructions differ only in where their constants were numbered print
+/// the same text.
+fn renumbered(text: &str) -> String {
+    let mut names: HashMap<&str, usize> = HashMap::default();
+    let mut out = String::with_capacity(text.len());
+    let bytes = text.as_bytes();
+    let mut i = 0;
+    while i < bytes.len() {
+        let starts_name = bytes[i] == b'v'
+            && (i == 0 || !(bytes[i - 1].is_ascii_alphanumeric() || bytes[i - 1] == b'_'))
+            && bytes.get(i + 1).is_some_and(u8::is_ascii_digit);
+        if starts_name {
+            let end = (i + 1..bytes.len())
+                .find(|&j| !bytes[j].is_ascii_digit())
+                .unwrap_or(bytes.len());
+            let boundary = bytes
+                .get(end)
+                .is_none_or(|c| !(c.is_ascii_alphanumeric() || *c == b'_'));
+            if boundary {
+                let next = names.len();
+                let n = *names.entry(&text[i..end]).or_insert(next);
+                write!(out, "v{n}").unwrap();
+                i = end;
+                continue;
+            }
+        }
+        out.push(bytes[i] as char);
+        i += 1;
+    }
+    out
+}
+
+fn write_form(out: &mut String, p: &str, sample: &str, n: u32, cut: &Cut) {
+    let full = cut.full.replace("RESULT(", &format!("{sample}("));
+    writeln!(
+        out,
+        "fn {p}sdf_f{n}(p: vec3<f32>, b: u32) -> {sample} {{\n{full}}}\n"
+    )
+    .unwrap();
+    writeln!(
+        out,
+        "fn {p}sdf_f{n}_d(p: vec3<f32>, b: u32) -> f32 {{\n{}}}\n",
+        cut.distance
+    )
+    .unwrap();
+}
+
+/// Rounds outward, so the f32 box holds the f64 one.
+fn down(v: f64) -> f32 {
+    let f = v as f32;
+    if f as f64 > v { f.next_down() } else { f }
+}
+fn up(v: f64) -> f32 {
+    let f = v as f32;
+    if (f as f64) < v { f.next_up() } else { f }
+}
+
+fn push_node(data: &mut Vec<f32>, bound: &Bound, kind: NodeKind) {
+    let mut node = [0.0f32; NODE];
+    match bound.aabb() {
+        Some(b) if b.min.is_finite() && b.max.is_finite() => {
+            for i in 0..3 {
+                node[i] = down(b.min[i]);
+                node[3 + i] = up(b.max[i]);
+            }
+            node[6] = down(bound.growth());
+            node[7] = bound.exact() as u32 as f32;
+        }
+        _ => node[6] = -1.0,
+    }
+    (node[8], node[9]) = match kind {
+        NodeKind::Inner(a, b) => (a as f32, b as f32),
+        NodeKind::Leaf { first, len } => (first as f32, -(len as f32)),
+    };
+    data.extend(node);
+}
+
+/// `{p}group_lower(n, q)`: the lower bound of node `n` (its table offset) at `q`, as
+/// `Bound::lower` computes it.
+fn write_lower(out: &mut String, p: &str, t: &str) {
+    let margin = literal(MARGIN as f32);
+    writeln!(
+        out,
+        "fn {p}group_lower(n: u32, q: vec3<f32>) -> f32 {{
+    let growth = {t}[n + 6u];
+    if growth <= 0.0 {{
+        return -{HUGE};
+    }}
+    let lo = vec3<f32>({t}[n], {t}[n + 1u], {t}[n + 2u]);
+    let hi = vec3<f32>({t}[n + 3u], {t}[n + 4u], {t}[n + 5u]);
+    let beyond = max(lo - q, q - hi);
+    let outside = length(max(beyond, vec3<f32>(0.0)));
+    var real = growth * outside;
+    if outside <= 0.0 {{
+        if {t}[n + 7u] < 0.5 {{
+            return -{HUGE};
+        }}
+        real = max(beyond.x, max(beyond.y, beyond.z));
+    }}
+    let m = max(max(abs(q), abs(lo)), abs(hi));
+    return real - {margin} * (1.0 + max(m.x, max(m.y, m.z)));
+}}
+"
+    )
+    .unwrap();
+}
+
+/// `{name}_member(p, m)` and `{name}_member_d(p, m)`: member `m` by its form.
+fn write_dispatch(
+    out: &mut String,
+    prefix: &str,
+    name: &str,
+    sample: &str,
+    layout: &Layout,
+    forms: &[u32],
+) {
+    let t = layout.table;
+    for (suffix, ty, none) in [
+        (
+            "",
+            sample.to_string(),
+            format!("{sample}(0.0, vec3<f32>(0.0))"),
+        ),
+        ("_d", "f32".to_string(), "0.0".to_string()),
+    ] {
+        writeln!(
+            out,
+            "fn {name}_member{suffix}(p: vec3<f32>, m: u32) -> {ty} {{
+    let form = u32({t}[{}u + 2u * m]);
+    let b = u32({t}[{}u + 2u * m + 1u]);
+    switch form {{",
+            layout.members, layout.members
+        )
+        .unwrap();
+        for f in forms {
+            writeln!(
+                out,
+                "        case {f}u: {{\n            return {prefix}sdf_f{f}{suffix}(p, b);\n        }}"
+            )
+            .unwrap();
+        }
+        writeln!(
+            out,
+            "        default: {{}}\n    }}\n    return {none};\n}}\n"
+        )
+        .unwrap();
+    }
+}
+
+/// The union's walk, nearest subtree first, the earlier member on ties.
+fn write_union(out: &mut String, name: &str, sample: &str, p: &str, l: &Layout) {
+    let t = l.table;
+    for (suffix, ty, get, best_init) in [
+        (
+            "",
+            sample.to_string(),
+            "s.distance",
+            format!("{sample}({HUGE}, vec3<f32>(0.0))"),
+        ),
+        ("_d", "f32".to_string(), "s", HUGE.to_string()),
+    ] {
+        let best_d = if suffix.is_empty() {
+            "best.distance"
+        } else {
+            "best"
+        };
+        writeln!(
+            out,
+            "fn {name}{suffix}(p: vec3<f32>, q: vec3<f32>) -> {ty} {{
+    var best = {best_init};
+    var best_m = 4294967295u;
+    for (var i = 0u; i < {ub_len}u; i++) {{
+        let m = u32({t}[{ub}u + i]);
+        let s = {name}_member{suffix}(p, m);
+        if {get} < {best_d} || ({get} == {best_d} && m < best_m) {{
+            best = s;
+            best_m = m;
+        }}
+    }}
+    var stack: array<u32, {STACK}>;
+    var bounds: array<f32, {STACK}>;
+    stack[0] = 0u;
+    bounds[0] = {p}group_lower({nodes}u, q);
+    var top = {roots}u;
+    loop {{
+        if top == 0u {{
+            break;
+        }}
+        top -= 1u;
+        if best_m != 4294967295u && bounds[top] > {best_d} {{
+            continue;
+        }}
+        let n = {nodes}u + {NODE}u * stack[top];
+        let a = {t}[n + 8u];
+        let c = {t}[n + 9u];
+        if c < 0.0 {{
+            let first = {order}u + u32(a);
+            for (var i = 0u; i < u32(-c); i++) {{
+                let m = u32({t}[first + i]);
+                let s = {name}_member{suffix}(p, m);
+                if {get} < {best_d} || ({get} == {best_d} && m < best_m) {{
+                    best = s;
+                    best_m = m;
+                }}
+            }}
+        }} else {{
+            let la = {p}group_lower({nodes}u + {NODE}u * u32(a), q);
+            let lc = {p}group_lower({nodes}u + {NODE}u * u32(c), q);
+            if la <= lc {{
+                stack[top] = u32(c);
+                bounds[top] = lc;
+                stack[top + 1u] = u32(a);
+                bounds[top + 1u] = la;
+            }} else {{
+                stack[top] = u32(a);
+                bounds[top] = la;
+                stack[top + 1u] = u32(c);
+                bounds[top + 1u] = lc;
+            }}
+            top += 2u;
+        }}
+    }}
+    return best;
+}}
+",
+            ub_len = l.unbounded_len,
+            ub = l.unbounded,
+            nodes = l.nodes,
+            order = l.order,
+            roots = (l.order > l.nodes) as u32,
+        )
+        .unwrap();
+    }
+}
+
+/// `{name}_link(acc, s)` and `{name}_link_d(a, b)`: one link of the smooth union's chain, as
+/// the Program writes it.
+fn write_link(out: &mut String, name: &str, sample: &str, link: &Program) {
+    let mut printer = Printer::new(link, None);
+    let names = ["a", "b", "ca.x", "ca.y", "ca.z", "cb.x", "cb.y", "cb.z"];
+    for id in link.ids() {
+        let args: Vec<Id> = link.inst(id).args().collect();
+        for (pos, a) in args.into_iter().enumerate() {
+            if let Inst::Param(n) = link.inst(a) {
+                printer
+                    .arg_names
+                    .insert((id, pos as u8), names[n as usize].into());
+            }
+        }
+    }
+    let out_ids = link.outputs();
+    let body = |printer: &mut Printer, roots: &[Id]| {
+        let mut text = String::new();
+        for s in printer.statements(roots, true) {
+            writeln!(text, "    let {} = {};", s.name, s.text).unwrap();
+        }
+        text
+    };
+    let distance = body(&mut printer, &[out_ids.distance]);
+    writeln!(
+        out,
+        "fn {name}_link_d(a: f32, b: f32) -> f32 {{\n{distance}    return {};\n}}\n",
+        printer.operand(out_ids.distance)
+    )
+    .unwrap();
+    let full = body(&mut printer, &[out_ids.distance, out_ids.color]);
+    writeln!(
+        out,
+        "fn {name}_link(acc: {sample}, s: {sample}) -> {sample} {{
+    let a = acc.distance;
+    let b = s.distance;
+    let ca = acc.color;
+    let cb = s.color;
+{full}    return {sample}({}, {});
+}}
+",
+        printer.operand(out_ids.distance),
+        printer.operand(out_ids.color)
+    )
+    .unwrap();
+}
+
+/// The smooth union's fold in source order, skipping runs of members that leave it unchanged.
+fn write_smooth(out: &mut String, name: &str, sample: &str, p: &str, l: &Layout, skip: f32) {
+    let t = l.table;
+    let skip = literal(skip);
+    for (suffix, ty, acc_d, init, link) in [
+        (
+            "",
+            sample.to_string(),
+            "acc.distance",
+            format!("{sample}(0.0, vec3<f32>(0.0))"),
+            format!("{name}_link(acc, s)"),
+        ),
+        (
+            "_d",
+            "f32".to_string(),
+            "acc",
+            "0.0".to_string(),
+            format!("{name}_link_d(acc, s)"),
+        ),
+    ] {
+        writeln!(
+            out,
+            "fn {name}{suffix}(p: vec3<f32>, q: vec3<f32>) -> {ty} {{
+    var acc = {init};
+    var have = false;
+    var stack: array<u32, {STACK}>;
+    stack[0] = 0u;
+    var top = 1u;
+    loop {{
+        if top == 0u {{
+            break;
+        }}
+        top -= 1u;
+        let n = {nodes}u + {NODE}u * stack[top];
+        if have && {p}group_lower(n, q) - {acc_d} >= {skip} {{
+            continue;
+        }}
+        let a = {t}[n + 8u];
+        let c = {t}[n + 9u];
+        if c < 0.0 {{
+            let first = {order}u + u32(a);
+            for (var i = 0u; i < u32(-c); i++) {{
+                let s = {name}_member{suffix}(p, u32({t}[first + i]));
+                if have {{
+                    acc = {link};
+                }} else {{
+                    acc = s;
+                    have = true;
+                }}
+            }}
+        }} else {{
+            stack[top] = u32(c);
+            stack[top + 1u] = u32(a);
+            top += 2u;
+        }}
+    }}
+    return acc;
+}}
+",
+            nodes = l.nodes,
+            order = l.order,
+        )
+        .unwrap();
+    }
+}
