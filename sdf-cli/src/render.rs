@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::ValueEnum;
+use sdf_runtime::codegen::kernel::{KernelOptions, Stage, emit_kernel};
 use sdf_runtime::dsl::Program;
 use sdf_runtime::gpu::Gpu;
 use sdf_runtime::march::{self, Lighting, MAX_SIDE, Picture, Render, Shading, View};
@@ -123,16 +124,22 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let began = Instant::now();
     let (_, scene, program) = load(args.scene.as_deref())?;
     let stats = args.stats || args.stats_json.is_some();
+    let mut view = args.common.view(&scene, &program)?;
+    view.lighting.shading = args.view.shading();
+    // The kernel the render compiles, printed and validated once more for the figure.
     let wgsl_ms = match stats {
         true => {
-            sdf_runtime::codegen::emit_scene(&program, &Default::default())
+            let options = KernelOptions {
+                lighting: view.lighting,
+                method: view.settings.method,
+                stage: Stage::Picture,
+            };
+            emit_kernel(&program, &options)
                 .map_err(|e| Failure::runtime(format!("cannot print the scene's WGSL: {e}")))?;
             ms_since(began)
         }
         false => 0.0,
     };
-    let mut view = args.common.view(&scene, &program)?;
-    view.lighting.shading = args.view.shading();
     let picture = args.view.picture();
     let n = args.aa;
     if view.width * n > MAX_SIDE || view.height * n > MAX_SIDE {

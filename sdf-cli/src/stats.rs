@@ -19,7 +19,7 @@ pub struct Stats {
     pub method: &'static str,
     /// The frame on the GPU (null on the CPU).
     pub gpu_ms: Option<f64>,
-    /// Scene text to the scene's validated WGSL (parse, lower, print, naga).
+    /// Scene text to the picture kernel's validated WGSL (parse, lower, print, naga).
     pub wgsl_ms: f64,
     /// Scene text to the first finished frame, pipeline creation included.
     pub first_frame_ms: f64,

@@ -121,6 +121,33 @@ fn the_page_draws_what_the_tool_renders() {
     assert!(want.pixels().filter(|p| p[0] > 100).count() > 1000);
 }
 
+/// What Tint says about `wgsl`: its error messages.
+fn tint_errors(pw: &std::path::Path, wgsl: &str, name: &str) -> Vec<serde_json::Value> {
+    let page = temp(&format!("compile-{name}.html"));
+    let html = format!(
+        "<script type=module>\n\
+         try {{\n\
+           const adapter = await navigator.gpu.requestAdapter();\n\
+           const device = await adapter.requestDevice();\n\
+           const module = device.createShaderModule({{ code: {} }});\n\
+           const info = await module.getCompilationInfo();\n\
+           window.compilation = info.messages.map(m => ({{ type: m.type, line: m.lineNum, text: m.message }}));\n\
+         }} catch (e) {{ window.error = String(e); }}\n\
+         window.done = true;\n</script>\n",
+        serde_json::to_string(wgsl).expect("a string")
+    );
+    std::fs::write(&page, html).expect("writes");
+    let result = open(pw, &page);
+    assert!(result["error"].is_null(), "{name}: {result:#}");
+    result["compilation"]
+        .as_array()
+        .expect("messages")
+        .iter()
+        .filter(|m| m["type"] == "error")
+        .cloned()
+        .collect()
+}
+
 #[test]
 fn every_emitted_stage_compiles_in_tint() {
     let Some(pw) = playwright() else { return };
@@ -134,32 +161,33 @@ fn every_emitted_stage_compiles_in_tint() {
             let wgsl =
                 String::from_utf8(sdf(&["emit", path.to_str().unwrap(), "--stage", stage]).stdout)
                     .expect("utf-8");
-            let page = temp(&format!("compile-{stage}.html"));
-            let html = format!(
-                "<script type=module>\n\
-                 try {{\n\
-                   const adapter = await navigator.gpu.requestAdapter();\n\
-                   const device = await adapter.requestDevice();\n\
-                   const module = device.createShaderModule({{ code: {} }});\n\
-                   const info = await module.getCompilationInfo();\n\
-                   window.compilation = info.messages.map(m => ({{ type: m.type, line: m.lineNum, text: m.message }}));\n\
-                 }} catch (e) {{ window.error = String(e); }}\n\
-                 window.done = true;\n</script>\n",
-                serde_json::to_string(&wgsl).expect("a string")
-            );
-            std::fs::write(&page, html).expect("writes");
-            let result = open(&pw, &page);
-            assert!(result["error"].is_null(), "{scene} {stage}: {result:#}");
-            let errors: Vec<_> = result["compilation"]
-                .as_array()
-                .expect("messages")
-                .iter()
-                .filter(|m| m["type"] == "error")
-                .collect();
+            let errors = tint_errors(&pw, &wgsl, stage);
             assert!(
                 errors.is_empty(),
                 "{scene} --stage {stage}: Tint says {errors:#?}"
             );
         }
     }
+}
+
+/// The standalone functions of a 10,000-primitive grid, pruned with their table as `const`
+/// data, compile in Chromium's WebGPU.
+#[test]
+fn the_functions_of_ten_thousand_primitives_compile_in_tint() {
+    let Some(pw) = playwright() else { return };
+    let grid = Command::new("bash")
+        .arg(workspace().join("scripts/grid"))
+        .arg("10000")
+        .output()
+        .expect("the grid script runs");
+    let scene = temp("grid10k.sdf");
+    std::fs::write(&scene, &grid.stdout).expect("writes");
+    let wgsl = String::from_utf8(sdf(&["emit", scene.to_str().unwrap(), "--stage", "sdf"]).stdout)
+        .expect("utf-8");
+    assert!(
+        wgsl.contains("const table = array<array<f32,"),
+        "a table of constants"
+    );
+    let errors = tint_errors(&pw, &wgsl, "grid10k");
+    assert!(errors.is_empty(), "Tint says {errors:#?}");
 }

@@ -243,7 +243,11 @@ fn pruned_kernels_cross_check_with_nothing_unexplained() {
     // pipeline for lavapipe to compile).
     let mut scenes = vec![
         ("grid".to_string(), scenes::grid(300), Method::ALL.to_vec()),
-        ("molecule".to_string(), scenes::molecule(150, 11), Method::ALL.to_vec()),
+        (
+            "molecule".to_string(),
+            scenes::molecule(150, 11),
+            Method::ALL.to_vec(),
+        ),
     ];
     for (i, case) in catalogue::all().enumerate().filter(|(i, _)| i % 8 == 0) {
         let scene = sdf_dsl::parse_scene(case.source).expect("parses");

@@ -61,6 +61,7 @@ pub enum Event {
 pub fn builder(
     gpu: &'static Gpu,
     mut settings: (Lighting, Method),
+    prune: bool,
     tell: impl Fn(Event) + Send + 'static,
 ) -> mpsc::Sender<Job> {
     let (jobs, inbox) = mpsc::channel::<Job>();
@@ -84,7 +85,7 @@ pub fn builder(
             if let Some(path) = saved {
                 job.scene = Source::File(path);
             }
-            tell(match build(gpu, job, settings, &mut last_text) {
+            tell(match build(gpu, job, settings, prune, &mut last_text) {
                 Ok(Some(built)) => Event::Built(Box::new(built)),
                 Ok(None) => Event::Unchanged,
                 Err(message) => Event::Failed(message),
@@ -99,6 +100,7 @@ fn build(
     gpu: &'static Gpu,
     job: Job,
     (lighting, method): (Lighting, Method),
+    prune: bool,
     last_text: &mut Option<String>,
 ) -> Result<Option<Built>, String> {
     let start = Instant::now();
@@ -110,7 +112,9 @@ fn build(
                 return Ok(None);
             }
             *last_text = Some(text.clone());
-            parse(&path.display().to_string(), &text).map_err(|f| f.message)?
+            let (scene, program) =
+                parse(&path.display().to_string(), &text).map_err(|f| f.message)?;
+            (scene, super::pruned_as(program, prune))
         }
         Source::Same(pair) => *pair,
     };

@@ -305,6 +305,9 @@ impl Session {
         if !s.prepass {
             words.push("--no-prepass".into());
         }
+        if !s.prune {
+            words.push("--no-prune".into());
+        }
         if s.max_steps != d.max_steps {
             words.push(format!("--max-steps {}", s.max_steps));
         }

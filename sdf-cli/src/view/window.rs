@@ -155,7 +155,8 @@ impl App {
             Some(gpu.device().limits().max_texture_dimension_2d as usize),
         );
         let proxy = self.proxy.clone();
-        let jobs = reload::builder(gpu, self.session.wanted(), move |e| {
+        let prune = self.session.view.settings.prune;
+        let jobs = reload::builder(gpu, self.session.wanted(), prune, move |e| {
             let _ = proxy.send_event(Wake::Reload(e));
         });
         let watcher = match &self.session.path {

@@ -107,7 +107,8 @@ impl PartialEq for Kernel {
     }
 }
 
-/// Where kernels read the scene's table: a storage buffer beside the parameters.
+/// Where the compute, picture and trace kernels and the sampler read the scene's table: a
+/// storage buffer beside the parameters (the fragment stage has it as a `const` array).
 pub const SCENE_TABLE: TableBinding = TableBinding::Storage {
     group: 1,
     binding: 1,
@@ -120,7 +121,11 @@ pub fn emit_kernel(program: &Program, options: &KernelOptions) -> Result<Kernel,
         &WgslOptions {
             prefix: "scene_".into(),
             gradient: options.lighting.normals == sdf_march::NormalMethod::Gradient,
-            table: SCENE_TABLE,
+            // The fragment stage is the page's, which binds the frame and the parameters only.
+            table: match options.stage {
+                Stage::Fragment => TableBinding::Const,
+                _ => SCENE_TABLE,
+            },
             ..WgslOptions::default()
         },
     )?;

@@ -55,7 +55,7 @@ struct Cut {
 }
 
 /// Prints the functions of the groups `used` of `program` (the others get none) reading the
-/// table `table`.
+/// table through the function `table` (`fn(i: u32) -> f32`).
 pub(crate) fn print(
     program: &Program,
     used: &[bool],
@@ -178,7 +178,7 @@ fn lanes(program: &Program, id: Id) -> Vec<f32> {
 
 /// The text that reads a constant of `width` lanes at offset `k` after `b`.
 fn read(table: &str, k: usize, ty: Ty) -> String {
-    let at = |i: usize| format!("{table}[b + {}u]", k + i);
+    let at = |i: usize| format!("{table}(b + {}u)", k + i);
     match ty {
         Ty::Vec2 => format!("vec2<f32>({}, {})", at(0), at(1)),
         Ty::Vec3 => format!("vec3<f32>({}, {}, {})", at(0), at(1), at(2)),
@@ -325,17 +325,17 @@ fn write_lower(out: &mut String, p: &str, t: &str) {
     writeln!(
         out,
         "fn {p}group_lower(n: u32, q: vec3<f32>) -> f32 {{
-    let growth = {t}[n + 6u];
+    let growth = {t}(n + 6u);
     if growth <= 0.0 {{
         return -{HUGE};
     }}
-    let lo = vec3<f32>({t}[n], {t}[n + 1u], {t}[n + 2u]);
-    let hi = vec3<f32>({t}[n + 3u], {t}[n + 4u], {t}[n + 5u]);
+    let lo = vec3<f32>({t}(n), {t}(n + 1u), {t}(n + 2u));
+    let hi = vec3<f32>({t}(n + 3u), {t}(n + 4u), {t}(n + 5u));
     let beyond = max(lo - q, q - hi);
     let outside = length(max(beyond, vec3<f32>(0.0)));
     var real = growth * outside;
     if outside <= 0.0 {{
-        if {t}[n + 7u] < 0.5 {{
+        if {t}(n + 7u) < 0.5 {{
             return -{HUGE};
         }}
         real = max(beyond.x, max(beyond.y, beyond.z));
@@ -369,8 +369,8 @@ fn write_dispatch(
         writeln!(
             out,
             "fn {name}_member{suffix}(p: vec3<f32>, m: u32) -> {ty} {{
-    let form = u32({t}[{}u + 2u * m]);
-    let b = u32({t}[{}u + 2u * m + 1u]);
+    let form = u32({t}({}u + 2u * m));
+    let b = u32({t}({}u + 2u * m + 1u));
     switch form {{",
             layout.members, layout.members
         )
@@ -413,7 +413,7 @@ fn write_union(out: &mut String, name: &str, sample: &str, p: &str, l: &Layout) 
     var best = {best_init};
     var best_m = 4294967295u;
     for (var i = 0u; i < {ub_len}u; i++) {{
-        let m = u32({t}[{ub}u + i]);
+        let m = u32({t}({ub}u + i));
         let s = {name}_member{suffix}(p, m);
         if {get} < {best_d} || ({get} == {best_d} && m < best_m) {{
             best = s;
@@ -434,12 +434,12 @@ fn write_union(out: &mut String, name: &str, sample: &str, p: &str, l: &Layout) 
             continue;
         }}
         let n = {nodes}u + {NODE}u * stack[top];
-        let a = {t}[n + 8u];
-        let c = {t}[n + 9u];
+        let a = {t}(n + 8u);
+        let c = {t}(n + 9u);
         if c < 0.0 {{
             let first = {order}u + u32(a);
             for (var i = 0u; i < u32(-c); i++) {{
-                let m = u32({t}[first + i]);
+                let m = u32({t}(first + i));
                 let s = {name}_member{suffix}(p, m);
                 if {get} < {best_d} || ({get} == {best_d} && m < best_m) {{
                     best = s;
@@ -560,12 +560,12 @@ fn write_smooth(out: &mut String, name: &str, sample: &str, p: &str, l: &Layout,
         if have && {p}group_lower(n, q) - {acc_d} >= {skip} {{
             continue;
         }}
-        let a = {t}[n + 8u];
-        let c = {t}[n + 9u];
+        let a = {t}(n + 8u);
+        let c = {t}(n + 9u);
         if c < 0.0 {{
             let first = {order}u + u32(a);
             for (var i = 0u; i < u32(-c); i++) {{
-                let s = {name}_member{suffix}(p, u32({t}[first + i]));
+                let s = {name}_member{suffix}(p, u32({t}(first + i)));
                 if have {{
                     acc = {link};
                 }} else {{

@@ -166,16 +166,28 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
         .map(|g| g.own_outputs()[0].is_some_and(|d| outside.live[d.index()]))
         .collect();
     let table_name = format!("{p}table");
-    let groups = groups::print(program, &used, uniforms.as_ref(), p, &table_name);
+    let table_at = format!("{p}table_at");
+    let groups = groups::print(program, &used, uniforms.as_ref(), p, &table_at);
     let table = (!groups.table.is_empty()).then(|| {
         let binding = match options.table {
             TableBinding::Const => {
-                let values: Vec<String> = groups.table.iter().map(|&v| literal(v)).collect();
+                // Rows of a fixed length: Tint refuses array constructors of more than 32,767
+                // elements.
+                let rows: Vec<String> = groups
+                    .table
+                    .chunks(TABLE_ROW)
+                    .map(|row| {
+                        let mut values: Vec<String> = row.iter().map(|&v| literal(v)).collect();
+                        values.resize(TABLE_ROW, "0.0".into());
+                        format!("array<f32, {TABLE_ROW}>({})", values.join(", "))
+                    })
+                    .collect();
                 writeln!(
                     src,
-                    "const {table_name} = array<f32, {}>({});\n",
-                    values.len(),
-                    values.join(", ")
+                    "const {table_name} = array<array<f32, {TABLE_ROW}>, {}>({});\n\n\
+                     fn {table_at}(i: u32) -> f32 {{\n    return {table_name}[i / {TABLE_ROW}u][i % {TABLE_ROW}u];\n}}\n",
+                    rows.len(),
+                    rows.join(",\n")
                 )
                 .unwrap();
                 None
@@ -183,7 +195,8 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
             TableBinding::Storage { group, binding } => {
                 writeln!(
                     src,
-                    "@group({group}) @binding({binding}) var<storage, read> {table_name}: array<f32>;\n"
+                    "@group({group}) @binding({binding}) var<storage, read> {table_name}: array<f32>;\n\n\
+                     fn {table_at}(i: u32) -> f32 {{\n    return {table_name}[i];\n}}\n"
                 )
                 .unwrap();
                 Some((group, binding))
@@ -333,6 +346,9 @@ pub(crate) fn literal(v: f32) -> String {
 }
 
 const TAU: f32 = std::f32::consts::TAU;
+
+/// A `const` table is printed in rows of this many numbers.
+const TABLE_ROW: usize = 4096;
 
 /// Values written in place of their single use nest at most this deep.
 const MAX_INLINE_DEPTH: u32 = 6;
