@@ -305,3 +305,32 @@ fn the_kernel_does_not_grow_with_the_primitives() {
         "{small_table} against {big_table} numbers"
     );
 }
+
+/// The trace stage of a scene with a group (which it evaluates unpruned) marches as the CPU
+/// mirror does.
+#[test]
+fn a_traced_ray_through_a_group_matches_the_mirror() {
+    let Some(gpu) = sdf_tests::conformance::gpu() else {
+        return;
+    };
+    let members = (0..6).map(|i| sphere(0.4).translate(vec3(i as f32 - 2.5, 0.0, 0.0)));
+    let scene = Scene {
+        shape: union_all(members),
+        camera: far_camera(),
+        light: None,
+    };
+    let program = lower(&scene.shape).expect("lowers");
+    assert_eq!(program.groups().len(), 1);
+    let view = view(&scene, 32, 24, Method::default(), Lighting::default());
+    for (x, y) in [(16, 12), (10, 12), (3, 3)] {
+        let cpu = march::trace_pixel::<f32>(&program, &view, x, y).expect("traces");
+        let ray = sdf_codegen::kernel::TraceRay::Pixel(x, y);
+        let gpu_trace = gpu.trace(&program, &view, ray).expect("traces");
+        assert_eq!(gpu_trace.ray.outcome, cpu.ray.outcome, "pixel ({x}, {y})");
+        assert_eq!(
+            gpu_trace.samples.len(),
+            cpu.samples.len(),
+            "pixel ({x}, {y})"
+        );
+    }
+}

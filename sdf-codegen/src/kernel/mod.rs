@@ -107,8 +107,8 @@ impl PartialEq for Kernel {
     }
 }
 
-/// Where the compute, picture and trace kernels and the sampler read the scene's table: a
-/// storage buffer beside the parameters (the fragment stage has it as a `const` array).
+/// Where the compute and picture kernels and the sampler read the scene's table: a storage
+/// buffer beside the parameters (the fragment and trace stages do not prune).
 pub const SCENE_TABLE: TableBinding = TableBinding::Storage {
     group: 1,
     binding: 1,
@@ -116,16 +116,26 @@ pub const SCENE_TABLE: TableBinding = TableBinding::Storage {
 
 /// Prints the raymarch kernel of `program` and validates it with naga.
 pub fn emit_kernel(program: &Program, options: &KernelOptions) -> Result<Kernel, CodegenError> {
+    // The fragment stage (the page, which binds the frame and the parameters only) and the
+    // trace stage (one ray) evaluate the whole Program, unpruned. With the table as a storage
+    // buffer, the trace stage lost its samples after the first and read wrong distances on
+    // lavapipe (as if its runtime-sized arrays had the wrong lengths), a fault not understood
+    // yet; as constants, lavapipe took minutes and gigabytes to compile the table's dynamic
+    // indexing. The compute and picture stages and the sampler prune, and cross-check.
+    let unpruned;
+    let program = match options.stage {
+        Stage::Fragment | Stage::Trace => {
+            unpruned = program.without_groups();
+            &unpruned
+        }
+        Stage::Compute | Stage::Picture => program,
+    };
     let scene = emit_scene(
         program,
         &WgslOptions {
             prefix: "scene_".into(),
             gradient: options.lighting.normals == sdf_march::NormalMethod::Gradient,
-            // The fragment stage is the page's, which binds the frame and the parameters only.
-            table: match options.stage {
-                Stage::Fragment => TableBinding::Const,
-                _ => SCENE_TABLE,
-            },
+            table: SCENE_TABLE,
             ..WgslOptions::default()
         },
     )?;

@@ -173,19 +173,21 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
             TableBinding::Const => {
                 // Rows of a fixed length: Tint refuses array constructors of more than 32,767
                 // elements.
+                let row = groups.table.len().min(TABLE_ROW);
                 let rows: Vec<String> = groups
                     .table
-                    .chunks(TABLE_ROW)
-                    .map(|row| {
-                        let mut values: Vec<String> = row.iter().map(|&v| literal(v)).collect();
-                        values.resize(TABLE_ROW, "0.0".into());
-                        format!("array<f32, {TABLE_ROW}>({})", values.join(", "))
+                    .chunks(row)
+                    .map(|numbers| {
+                        let mut values: Vec<String> =
+                            numbers.iter().map(|&v| literal(v)).collect();
+                        values.resize(row, "0.0".into());
+                        format!("array<f32, {row}>({})", values.join(", "))
                     })
                     .collect();
                 writeln!(
                     src,
-                    "const {table_name} = array<array<f32, {TABLE_ROW}>, {}>({});\n\n\
-                     fn {table_at}(i: u32) -> f32 {{\n    return {table_name}[i / {TABLE_ROW}u][i % {TABLE_ROW}u];\n}}\n",
+                    "const {table_name} = array<array<f32, {row}>, {}>({});\n\n\
+                     fn {table_at}(i: u32) -> f32 {{\n    return {table_name}[i / {row}u][i % {row}u];\n}}\n",
                     rows.len(),
                     rows.join(",\n")
                 )
