@@ -232,8 +232,9 @@ fn a_group_whose_colour_folds_to_an_earlier_value_runs_after_its_point() {
     }
 }
 
-/// The GPU runs the same pruning: its renders of big scenes and of every case inside a group
-/// cross-check against the f64 mirror with nothing unexplained, and say they were pruned.
+/// The GPU runs the same pruning: its renders of big scenes (a 1,000-primitive grid, a
+/// 150-atom molecule) and of every eighth case inside a group cross-check against the f64
+/// mirror with nothing unexplained, and say they were pruned.
 #[test]
 fn pruned_kernels_cross_check_with_nothing_unexplained() {
     let Some(gpu) = sdf_tests::conformance::gpu() else {
@@ -242,7 +243,11 @@ fn pruned_kernels_cross_check_with_nothing_unexplained() {
     // Every method on the big scenes; one method each on every eighth case (each kernel is a
     // pipeline for lavapipe to compile).
     let mut scenes = vec![
-        ("grid".to_string(), scenes::grid(300), Method::ALL.to_vec()),
+        (
+            "grid".to_string(),
+            scenes::grid(1_000),
+            Method::ALL.to_vec(),
+        ),
         (
             "molecule".to_string(),
             scenes::molecule(150, 11),

@@ -50,22 +50,46 @@ fn the_generated_module_is_what_naga_accepts_and_nests_shallowly() {
     }
 }
 
-#[test]
-fn repeated_shapes_become_one_helper_called_per_instance() {
-    let shapes = (1..=10).map(|i| {
+fn turned_boxes(n: usize) -> Shape {
+    union((1..=n).map(|i| {
         box3(vec3(0.2, 0.3, 0.1 + i as f32 * 0.01))
             .rotate_y(i as f32)
             .translate(vec3(i as f32, 0.0, 0.0))
-    });
-    let out = wgsl(&lower(&union(shapes)).expect("lowers"));
+    }))
+}
+
+#[test]
+fn repeated_shapes_become_one_helper_called_per_instance() {
+    // Three members are no group: the shapes are outlined.
+    let out = wgsl(&lower(&turned_boxes(3)).expect("lowers"));
     assert_eq!(out.source.matches("fn sdf_h0(").count(), 1);
     assert!(!out.source.contains("fn sdf_h1("), "{}", out.source);
     assert_eq!(
         out.source.matches("sdf_h0(p, ").count(),
-        10,
+        3,
         "{}",
         out.source
     );
+}
+
+#[test]
+fn the_members_of_a_group_share_one_form_and_live_in_the_table() {
+    let program = lower(&turned_boxes(10)).expect("lowers");
+    assert_eq!(program.groups().len(), 1);
+    let out = wgsl(&program);
+    assert_eq!(
+        out.source.matches("fn sdf_f0(").count(),
+        1,
+        "{}",
+        out.source
+    );
+    assert!(!out.source.contains("fn sdf_f1("), "{}", out.source);
+    let table = out.table.expect("a table");
+    assert!(table.binding.is_none(), "constants by default");
+    // Each member's constants are in the table: its offsets, size and turn among them.
+    for i in 1..=10 {
+        assert!(table.data.contains(&(i as f32)), "member {i}'s offset");
+    }
 }
 
 #[test]
