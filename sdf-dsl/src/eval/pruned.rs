@@ -72,6 +72,7 @@ impl Pruning {
         let mut steps = Vec::new();
         let mut placed = vec![false; groups.len()];
         let mut tapes = Vec::new();
+        let mut grouped = 0;
         for i in (0..program.len()).filter(|&i| outside.live[i]) {
             match outside.group_of(Id::new(i)) {
                 None => steps.push(Step::Inst(i as u32)),
@@ -79,15 +80,12 @@ impl Pruning {
                     placed[g] = true;
                     steps.push(Step::Group(tapes.len() as u32));
                     let group = &groups[g];
+                    grouped += group.primitives();
                     tapes.push(GroupTape::new(group, group.own_outputs()[1]));
                 }
                 Some(_) => {}
             }
         }
-        let grouped: u64 = tapes
-            .iter()
-            .map(|t| t.primitives.iter().map(|&p| p as u64).sum::<u64>())
-            .sum();
         let longest = tapes
             .iter()
             .flat_map(|t| t.members.iter().chain(t.smooth.as_ref().map(|s| &s.1)))
