@@ -158,13 +158,17 @@ pub fn run(args: Args) -> Result<(), Failure> {
         ..view.clone()
     };
     // On the GPU only the 8-bit picture comes back; the records, for the AOVs.
-    let (rgb, backend, records) = match gpu.as_ref() {
-        Some(gpu) => (
-            gpu.picture(&program, &sampled, picture)?.rgb,
+    let mut renderer = match gpu.as_ref() {
+        Some(gpu) => Some(gpu.renderer_for(&program, &sampled)?),
+        None => None,
+    };
+    let (rgb, backend, records) = match (renderer.as_mut(), gpu.as_ref()) {
+        (Some(renderer), Some(gpu)) => (
+            renderer.picture(&sampled, picture)?.rgb,
             gpu.adapter().to_string(),
             None,
         ),
-        None => {
+        _ => {
             let (render, backend) = render_on(None, &program, &sampled)?;
             let rgb = render.rgb8(picture, view.settings.max_steps);
             (rgb, backend, Some(render))
@@ -173,29 +177,31 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let first_frame_ms = ms_since(began);
     let rgb = downsample(rgb, sampled.width, n);
     write_atomically(&args.output, &png(view.width, view.height, rgb)?)?;
-    // The AOVs and the counts need one sample a pixel's full records.
-    let mut single = None;
-    let mut gpu_ms = None;
-    if args.aov.is_some() || stats {
-        single = Some(match (records, gpu.as_ref()) {
-            (Some(render), _) if n == 1 => render,
-            (_, Some(gpu)) => {
-                let frame = gpu.render(&program, &view)?;
-                gpu_ms = Some(frame.timing.ms);
-                frame.render
-            }
-            (_, None) => render_on(None, &program, &view)?.0,
-        });
-    }
+    // The AOVs need one sample a pixel's full records, and so do the figures on the CPU; on
+    // the GPU the figures come from one more picture, one sample a pixel, summed there.
+    let cpu_single = (args.aov.is_some() || (stats && renderer.is_none())).then_some(());
+    let single = match (cpu_single, records, renderer.as_mut()) {
+        (None, ..) => None,
+        (Some(()), Some(render), _) if n == 1 => Some(render),
+        (Some(()), _, Some(renderer)) => Some(renderer.render(&view)?.render),
+        (Some(()), _, None) => Some(render_on(None, &program, &view)?.0),
+    };
     if let (Some(path), Some(render)) = (&args.aov, &single) {
         write_atomically(path, &aov_exr(render)?)?;
     }
-    if let (true, Some(render)) = (stats, &single) {
+    if stats {
+        let figures = match (renderer.as_mut(), &single) {
+            (Some(renderer), _) => {
+                let counted = renderer.counted_picture(&view, picture)?;
+                Stats::of_picture(&program, &view, &counted, &backend)
+            }
+            (None, Some(render)) => Stats::of_render(&program, &view, render, &backend),
+            (None, None) => unreachable!("the CPU's figures come from its records"),
+        };
         let stats = Stats {
-            gpu_ms,
             wgsl_ms,
             first_frame_ms,
-            ..Stats::new(&program, &view, render, &backend)
+            ..figures
         };
         stats.report(args.stats_json.as_deref())?;
     }

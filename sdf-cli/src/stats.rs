@@ -3,6 +3,7 @@
 use std::path::Path;
 
 use sdf_runtime::dsl::Program;
+use sdf_runtime::gpu::GpuPicture;
 use sdf_runtime::march::{Render, View};
 use serde::Serialize;
 
@@ -25,8 +26,8 @@ pub struct Stats {
     pub first_frame_ms: f64,
     /// Field evaluations a pixel, the cone pre-pass's shared out.
     pub evaluations_per_pixel: f64,
-    /// Primitive formulas and bound tests a pixel (null where not counted: the GPU's pruned
-    /// kernel does not count them).
+    /// Primitive formulas and bound tests a pixel, the pre-pass's shared out (null where not
+    /// counted).
     pub primitive_evaluations_per_pixel: Option<f64>,
     /// The scene's primitives.
     pub primitives: u64,
@@ -35,8 +36,35 @@ pub struct Stats {
 }
 
 impl Stats {
-    /// The figures of `render` (full records: the counts need them) of `view` of `program`.
-    pub fn new(program: &Program, view: &View, render: &Render, adapter: &str) -> Stats {
+    /// The figures of a CPU `render` (full records: the counts need them) of `view` of
+    /// `program`; no times yet.
+    pub fn of_render(program: &Program, view: &View, render: &Render, adapter: &str) -> Stats {
+        Stats {
+            evaluations_per_pixel: render.evaluations_per_pixel(),
+            primitive_evaluations_per_pixel: render.primitive_evaluations_per_pixel(),
+            pruned: render.pruned,
+            ..Stats::empty(program, view, adapter)
+        }
+    }
+
+    /// The figures of a counted GPU `picture` of `view` of `program`; no times but its GPU ms.
+    pub fn of_picture(
+        program: &Program,
+        view: &View,
+        picture: &GpuPicture,
+        adapter: &str,
+    ) -> Stats {
+        let costs = picture.costs;
+        Stats {
+            gpu_ms: Some(picture.timing.ms),
+            evaluations_per_pixel: costs.map_or(f64::NAN, |c| c.evaluations_per_pixel()),
+            primitive_evaluations_per_pixel: costs.map(|c| c.primitive_evaluations_per_pixel()),
+            pruned: view.settings.prune && !program.groups().is_empty(),
+            ..Stats::empty(program, view, adapter)
+        }
+    }
+
+    fn empty(program: &Program, view: &View, adapter: &str) -> Stats {
         Stats {
             adapter: adapter.to_string(),
             width: view.width,
@@ -45,10 +73,10 @@ impl Stats {
             gpu_ms: None,
             wgsl_ms: 0.0,
             first_frame_ms: 0.0,
-            evaluations_per_pixel: render.evaluations_per_pixel(),
-            primitive_evaluations_per_pixel: render.primitive_evaluations_per_pixel(),
+            evaluations_per_pixel: 0.0,
+            primitive_evaluations_per_pixel: None,
             primitives: program.primitives(),
-            pruned: render.pruned,
+            pruned: false,
         }
     }
 

@@ -936,14 +936,13 @@ fn stats_report_the_costs_and_whether_the_scene_was_pruned() {
             (counted - all).abs() < 1e-6 * all,
             "{counted} against {all}"
         );
-        if backend == "cpu" {
-            assert_eq!(pruned["pruned"], true);
-            assert_eq!(
-                pruned["evaluations_per_pixel"],
-                unpruned["evaluations_per_pixel"]
-            );
-            assert!(per_pixel(&pruned, "primitive_evaluations_per_pixel") < counted / 3.0);
-        }
+        // Pruned, the same evaluations run far fewer (the GPU sums its counts on the card).
+        assert_eq!(pruned["pruned"], true, "{backend}");
+        assert_eq!(
+            pruned["evaluations_per_pixel"],
+            unpruned["evaluations_per_pixel"]
+        );
+        assert!(per_pixel(&pruned, "primitive_evaluations_per_pixel") < counted / 3.0);
         // A union of two shapes is no group: not pruned, and it says so.
         let small = stats_of(
             "sphere(1.0) | plane(vec3(0.0, 1.0, 0.0), 1.0)",

@@ -288,6 +288,51 @@ fn pruned_kernels_cross_check_with_nothing_unexplained() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
+/// The GPU counts what its kernel runs: its primitive evaluations are the CPU mirror's, pruned
+/// or not, to the unit (its bound tests run in f32 where the mirror's run in f64, so a bound
+/// within rounding of the running value could tip one test; none does here), and a counted
+/// picture, which reads back no records and sums on the card, sums the records' evaluations
+/// and primitive evaluations to the unit. (A group's colour and distance come from one call:
+/// the count found it called twice.)
+#[test]
+fn the_gpu_counts_primitive_evaluations_as_the_mirror_does() {
+    let Some(gpu) = sdf_tests::conformance::gpu() else {
+        return;
+    };
+    for (name, scene) in [
+        ("grid", scenes::grid(1_000)),
+        ("molecule", scenes::molecule(150, 11)),
+    ] {
+        let program = lower(&scene.shape).expect("lowers");
+        for prune in [true, false] {
+            let mut view = view(&scene, 32, 24, Method::default(), lighting_of(0));
+            view.settings.prune = prune;
+            let what = format!("{name}, pruned {prune}");
+            let cpu = march::render::<f32>(&program, &view).expect("renders");
+            let mut renderer = gpu.renderer_for(&program, &view).expect("compiles");
+            let records = renderer.render(&view).expect("renders").render;
+            let (want, got) = (
+                cpu.primitive_evaluations.expect("the CPU counts"),
+                records.primitive_evaluations.expect("the GPU counts"),
+            );
+            let all = |r: &Render<f32>| {
+                r.pixels.iter().map(|p| p.evaluations as u64).sum::<u64>() + r.prepass_evaluations
+            };
+            assert_eq!(got, want, "{what}: primitive evaluations");
+            assert_eq!(all(&records), all(&cpu), "{what}: evaluations");
+            let counted = renderer
+                .counted_picture(&view, sdf_march::Picture::Color)
+                .expect("draws");
+            let costs = counted.costs.expect("counted");
+            assert_eq!(
+                (costs.evaluations, costs.primitive_evaluations),
+                (all(&records), got),
+                "{what}: the picture's sums"
+            );
+        }
+    }
+}
+
 /// The kernel carries each form of member once and the members as data: ten times the
 /// primitives, about the same kernel.
 #[test]

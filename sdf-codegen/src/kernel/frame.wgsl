@@ -23,6 +23,8 @@ struct Frame {
     prepass: u32,
     // What this dispatch of the compute stages does (PASS_*).
     pass_kind: u32,
+    // 1 where the picture stage sums the frame's evaluations and primitive evaluations.
+    count: u32,
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;

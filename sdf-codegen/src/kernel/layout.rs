@@ -12,11 +12,11 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use sdf_march::{self as march, Marching, Outcome, Ray, Sample, Trace, View};
 
-/// `size_of::<Frame>()`: 96 bytes.
+/// `size_of::<Frame>()`: 112 bytes.
 pub const FRAME_SIZE: usize = size_of::<Frame>();
 /// `size_of::<Pixel>()`: 48 bytes.
 pub const PIXEL_SIZE: usize = size_of::<Pixel>();
-/// `size_of::<TileStart>()`: 8 bytes.
+/// `size_of::<TileStart>()`: 12 bytes.
 pub const TILE_START_SIZE: usize = size_of::<TileStart>();
 /// `size_of::<TraceHeader>()`: where the trace record's samples start (48 bytes).
 pub const TRACE_HEADER_SIZE: usize = size_of::<TraceHeader>();
@@ -47,6 +47,9 @@ pub struct Frame {
     pub prepass: u32,
     /// [`Pass`](super::Pass) of this dispatch.
     pub pass_kind: u32,
+    /// 1 where the picture stage sums the frame's costs (its binding 3 after the depth range).
+    pub count: u32,
+    _pad: [u32; 3],
 }
 
 impl Frame {
@@ -69,6 +72,8 @@ impl Frame {
             picture: 0,
             prepass: marching.prepass as u32,
             pass_kind: 0,
+            count: 0,
+            _pad: [0; 3],
         }
     }
 }
@@ -86,7 +91,9 @@ pub struct Pixel {
     pub steps: u32,
     /// Every evaluation of the scene.
     pub evaluations: u32,
-    _pad: [u32; 2],
+    /// Every primitive formula and bound test the evaluations ran.
+    pub primitive_evaluations: u32,
+    _pad: u32,
 }
 
 impl Pixel {
@@ -112,6 +119,7 @@ impl Pixel {
 pub struct TileStart {
     pub t: f32,
     pub evaluations: u32,
+    pub primitive_evaluations: u32,
 }
 
 /// WGSL `struct TraceOut` before its `samples` array: how the traced ray ended, and the ray.
@@ -313,6 +321,7 @@ mod tests {
             picture,
             prepass,
             pass_kind,
+            count,
         })
     }
 
@@ -330,11 +339,16 @@ mod tests {
                 outcome,
                 steps,
                 evaluations,
+                primitive_evaluations,
             });
             assert_eq!(pixel, wgsl_layout(&m, "Pixel"), "{stage:?}");
             assert_eq!(pixel.1 as usize, PIXEL_SIZE);
             if stage != Stage::Fragment {
-                let start = rust_layout!(TileStart { t, evaluations });
+                let start = rust_layout!(TileStart {
+                    t,
+                    evaluations,
+                    primitive_evaluations
+                });
                 assert_eq!(start, wgsl_layout(&m, "TileStart"), "{stage:?}");
             }
         }
@@ -410,7 +424,8 @@ mod tests {
             outcome: Outcome::Limit.code(),
             steps: 7,
             evaluations: 9,
-            _pad: [0; 2],
+            primitive_evaluations: 90,
+            _pad: 0,
         };
         let mut bytes = vec![0u8];
         bytes.extend_from_slice(bytemuck::bytes_of(&record));

@@ -136,6 +136,7 @@ pub fn emit_kernel(program: &Program, options: &KernelOptions) -> Result<Kernel,
             prefix: "scene_".into(),
             gradient: options.lighting.normals == sdf_march::NormalMethod::Gradient,
             table: SCENE_TABLE,
+            count: true,
             ..WgslOptions::default()
         },
     )?;

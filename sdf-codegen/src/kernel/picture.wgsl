@@ -1,10 +1,15 @@
 //! The picture stage: the 8-bit picture of every pixel of the band, `sdf_march::Picture`
 //! on the GPU (`Render::rgb8`), packed RGBA8 with alpha 1. The depth picture takes two
 //! passes: the first stores each hit's depth as ordered bits and the frame's nearest and
-//! farthest hit, the second turns them into greys.
+//! farthest hit, the second turns them into greys. Where `frame.count` is 1 it also sums
+//! the frame's evaluations and primitive evaluations, so that the costs need no records.
 @group(0) @binding(1) var<storage, read_write> picture: array<u32>;
-// The nearest and farthest hit's depth, as ordered bits (0xffffffff and 0 before the frame).
-@group(0) @binding(3) var<storage, read_write> depth_range: array<atomic<u32>, 2>;
+// The nearest and farthest hit's depth, as ordered bits (0xffffffff and 0 before the frame),
+// then the frame's evaluations and primitive evaluations, each a 64-bit sum, low word first
+// (0 before a counted frame).
+@group(0) @binding(3) var<storage, read_write> sums: array<atomic<u32>, 6>;
+const SUM_EVALUATIONS = 2u;
+const SUM_PRIMITIVE_EVALUATIONS = 4u;
 
 @compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -23,7 +28,25 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         picture[i] = depth_grey(picture[i]);
         return;
     }
-    picture[i] = texel(render_pixel(px));
+    let pixel = render_pixel(px);
+    add_costs(pixel.evaluations, pixel.primitive_evaluations);
+    picture[i] = texel(pixel);
+}
+
+// Adds one pixel's (or one cone's) costs to the frame's sums where the frame counts.
+fn add_costs(evaluations: u32, primitive_evaluations: u32) {
+    if frame.count != 0u {
+        add_sum(SUM_EVALUATIONS, evaluations);
+        add_sum(SUM_PRIMITIVE_EVALUATIONS, primitive_evaluations);
+    }
+}
+
+// Adds `n` to the 64-bit sum at `at`: the high word takes the carry out of the low one.
+fn add_sum(at: u32, n: u32) {
+    let old = atomicAdd(&sums[at], n);
+    if old > 0xffffffffu - n {
+        atomicAdd(&sums[at + 1u], 1u);
+    }
 }
 
 // Bits of `t` whose order as u32 is the order of the floats.
@@ -46,8 +69,8 @@ fn texel(p: Pixel) -> u32 {
                 return 0u;
             }
             let bits = ordered(p.t);
-            atomicMin(&depth_range[0], bits);
-            atomicMax(&depth_range[1], bits);
+            atomicMin(&sums[0], bits);
+            atomicMax(&sums[1], bits);
             return bits;
         }
         case PICTURE_NORMAL: {
@@ -74,8 +97,8 @@ fn depth_grey(bits: u32) -> u32 {
     if bits == 0u {
         return pack4x8unorm(vec4<f32>(0.0, 0.0, 0.0, 1.0));
     }
-    let near = unordered(atomicLoad(&depth_range[0]));
-    let far = unordered(atomicLoad(&depth_range[1]));
+    let near = unordered(atomicLoad(&sums[0]));
+    let far = unordered(atomicLoad(&sums[1]));
     let span = max(far - near, 1e-9);
     return pack4x8unorm(vec4<f32>(vec3<f32>(1.0 - 0.75 * (unordered(bits) - near) / span), 1.0));
 }

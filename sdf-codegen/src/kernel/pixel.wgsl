@@ -8,10 +8,13 @@ struct Pixel {
     outcome: u32,
     steps: u32,
     evaluations: u32,
+    // Primitive formulas and bound tests (the scene's functions count them).
+    primitive_evaluations: u32,
 }
 
 fn render_pixel(px: vec2<u32>) -> Pixel {
     evaluations = 0u;
+    scene_primitive_evaluations = 0u;
     let ro = frame.camera;
     let rd = pixel_ray(px);
     let m = march(ro, rd); //#if sphere
@@ -41,5 +44,5 @@ fn render_pixel(px: vec2<u32>) -> Pixel {
         color = scene_sdf_color(p).color * lit;
         //#endif
     }
-    return Pixel(color, m.t, n, m.outcome, m.steps, evaluations);
+    return Pixel(color, m.t, n, m.outcome, m.steps, evaluations, scene_primitive_count(evaluations));
 }

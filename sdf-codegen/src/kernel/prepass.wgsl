@@ -4,6 +4,7 @@
 struct TileStart {
     t: f32,
     evaluations: u32,
+    primitive_evaluations: u32,
 }
 
 // Marches the cone of `tile`: its axis the normalised sum of the corner rays, its spread
@@ -22,6 +23,7 @@ fn tile_start(tile: vec2<u32>) -> TileStart {
     let l11 = sqrt(dot(c11 - axis, c11 - axis));
     let spread = max(max(l00, l10), max(l01, l11)) * PREPASS_WIDEN + PREPASS_SLACK;
     let fall = 1.0 + spread;
+    scene_primitive_evaluations = 0u;
     var t = 0.0;
     var spent = 0u;
     while spent < frame.max_steps {
@@ -33,7 +35,7 @@ fn tile_start(tile: vec2<u32>) -> TileStart {
         }
         t += g / fall;
     }
-    return TileStart(t, spent);
+    return TileStart(t, spent, scene_primitive_count(spent));
 }
 
 //#if batch
@@ -48,7 +50,9 @@ fn tiles_across() -> u32 {
 fn prepass(tile: vec2<u32>) {
     let down = (frame.resolution.y + PREPASS_TILE - 1u) / PREPASS_TILE;
     if tile.x < tiles_across() && tile.y < down {
-        starts[tile.y * tiles_across() + tile.x] = tile_start(tile);
+        let start = tile_start(tile);
+        starts[tile.y * tiles_across() + tile.x] = start;
+        add_costs(start.evaluations, start.primitive_evaluations); //#if picture
     }
 }
 

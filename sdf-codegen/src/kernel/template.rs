@@ -270,7 +270,7 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
          //   offset {}: tile_size: vec2<u32>     offset {}: max_steps: u32\n\
          //   offset {}: step_scale: f32          offset {}: threshold_slope: f32\n\
          //   offset {}: picture: u32             offset {}: prepass: u32\n\
-         //   offset {}: pass_kind: u32 ({} bytes)\n",
+         //   offset {}: pass_kind: u32           offset {}: count: u32 ({} bytes)\n",
         offset_of!(Frame, camera),
         offset_of!(Frame, zoom),
         offset_of!(Frame, look_at),
@@ -286,6 +286,7 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
         offset_of!(Frame, picture),
         offset_of!(Frame, prepass),
         offset_of!(Frame, pass_kind),
+        offset_of!(Frame, count),
         size_of::<Frame>(),
     );
     match options.stage {
@@ -313,7 +314,8 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
             h,
             "// @group(0) @binding(1) var<storage, read_write> pixels: array<Pixel>, one per pixel of\n\
              //   the band (tile_origin, tile_size: the image, or rows of it), row by row ({PIXEL_SIZE} bytes each): color vec3<f32>, t f32, normal vec3<f32>,\n\
-             //   outcome u32 (0 hit, 1 miss, 2 limit), steps u32 (marching), evaluations u32 (all)\n\
+             //   outcome u32 (0 hit, 1 miss, 2 limit), steps u32 (marching), evaluations u32 (all),\n\
+             //   primitive_evaluations u32 (primitive formulas and bound tests)\n\
              // Dispatch: ceil(tile_size / ({}, {})) workgroups.\n",
             WORKGROUP[0], WORKGROUP[1]
         ),
@@ -321,9 +323,11 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
             h,
             "// @group(0) @binding(1) var<storage, read_write> picture: array<u32>, one per pixel of\n\
              //   the image, row by row: RGBA8 packed with red in the low byte (frame.picture: {} colour,\n\
-             //   {} depth, {} normal, {} steps, {} outcome); @binding(3) depth_range: two atomic<u32>,\n\
-             //   set to 0xffffffff and 0 before a depth picture, whose second pass (pass {}) maps depths\n\
-             //   to greys. Dispatch: ceil(tile_size / ({}, {})) workgroups.\n",
+             //   {} depth, {} normal, {} steps, {} outcome); @binding(3) sums: six atomic<u32>,\n\
+             //   the depth range (0xffffffff and 0 before a depth picture, whose second pass, pass {},\n\
+             //   maps depths to greys), then where frame.count is 1 the frame's evaluations and primitive\n\
+             //   evaluations as 64-bit sums, low word first (0 before the frame).\n\
+             //   Dispatch: ceil(tile_size / ({}, {})) workgroups.\n",
             Picture::Color.code(),
             Picture::Depth.code(),
             Picture::Normal.code(),
@@ -338,8 +342,9 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
         write!(
             h,
             "// @group(0) @binding(2) var<storage, read_write> starts: array<TileStart>: where the rays\n\
-             //   of each {PREPASS_TILE} x {PREPASS_TILE} tile start (t f32, evaluations u32), tiles row by row; first\n\
-             //   dispatch pass {} (the cone pre-pass) over ceil(tiles / ({}, {})) workgroups, then pass {}.\n",
+             //   of each {PREPASS_TILE} x {PREPASS_TILE} tile start (t f32, evaluations u32,\n\
+             //   primitive_evaluations u32), tiles row by row; first dispatch pass {} (the cone\n\
+             //   pre-pass) over ceil(tiles / ({}, {})) workgroups, then pass {}.\n",
             Pass::Prepass as u32,
             WORKGROUP[0],
             WORKGROUP[1],

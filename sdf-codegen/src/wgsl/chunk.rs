@@ -52,11 +52,19 @@ fn identifiers(text: &str) -> impl Iterator<Item = &str> {
     })
 }
 
-/// Writes `fn {name}(p: vec3<f32>) -> {ret_ty}` computing `stmts` and returning `ret`.
+/// Writes `fn {name}(p: vec3<f32>) -> {ret_ty}` running the lines of `prologue`, then
+/// computing `stmts` and returning `ret`.
 ///
 /// Long bodies become part functions; if the calls of the parts are themselves too many, they
 /// are split again, level by level, so that no function grows with the scene.
-pub(crate) fn function(out: &mut String, name: &str, ret_ty: &str, stmts: Vec<Stmt>, ret: &str) {
+pub(crate) fn function(
+    out: &mut String,
+    name: &str,
+    ret_ty: &str,
+    prologue: &str,
+    stmts: Vec<Stmt>,
+    ret: &str,
+) {
     let mut parts = String::new();
     let mut body = stmts;
     let mut level = 0;
@@ -75,6 +83,7 @@ pub(crate) fn function(out: &mut String, name: &str, ret_ty: &str, stmts: Vec<St
     }
     out.push_str(&parts);
     writeln!(out, "fn {name}(p: vec3<f32>) -> {ret_ty} {{").unwrap();
+    out.push_str(prologue);
     for s in &body {
         writeln!(out, "    let {} = {};", s.name, s.text).unwrap();
     }

@@ -15,7 +15,9 @@
 //! The bound tests run in f32 here and in f64 on the CPU: both are lower bounds, with
 //! [`MARGIN`] far above either's rounding, so the pictures are the same; which nodes a test
 //! skips, and so the count of primitive evaluations, may differ where a bound is within
-//! rounding of the running value.
+//! rounding of the running value (the tests find the counts equal). Where the options ask
+//! for counting, each bound test adds 1 and each member its primitives to the private
+//! counter, as the CPU's pruned evaluator counts.
 
 use std::fmt::Write;
 
@@ -55,19 +57,22 @@ struct Cut {
 }
 
 /// Prints the functions of the groups `used` of `program` (the others get none) reading the
-/// table through the function `table` (`fn(i: u32) -> f32`).
+/// table through the function `table` (`fn(i: u32) -> f32`), adding every bound test and
+/// every member's primitives to the private `counter` if given.
 pub(crate) fn print(
     program: &Program,
     used: &[bool],
     uniforms: Option<&UniformLayout>,
     prefix: &str,
     table: &str,
+    counter: Option<&str>,
 ) -> Groups {
     let p = prefix;
     let sample = format!("{p}Sample");
     let mut out = String::new();
     let mut data: Vec<f32> = Vec::new();
-    let mut forms: HashMap<(String, String), u32> = HashMap::default();
+    // Forms by their bodies and primitive count (which a counting form adds).
+    let mut forms: HashMap<(String, String, u32), u32> = HashMap::default();
     let mut calls = Vec::new();
     let mut any = false;
     for (g, group) in program.groups().iter().enumerate() {
@@ -83,10 +88,11 @@ pub(crate) fn print(
         for (m, member) in group.members.iter().enumerate() {
             let cut = cut(&member.program, uniforms, table);
             let next = forms.len() as u32;
+            let count = counter.map(|c| (c, member.primitives));
             let form = *forms
-                .entry((cut.full.clone(), cut.distance.clone()))
+                .entry((cut.full.clone(), cut.distance.clone(), member.primitives))
                 .or_insert_with(|| {
-                    write_form(&mut out, p, &sample, next, &cut);
+                    write_form(&mut out, p, &sample, next, &cut, count);
                     next
                 });
             data[member_base + 2 * m] = form as f32;
@@ -133,7 +139,7 @@ pub(crate) fn print(
     }
     if any {
         let mut lower = String::new();
-        write_lower(&mut lower, p, table);
+        write_lower(&mut lower, p, table, counter);
         out.insert_str(0, &lower);
     }
     Groups {
@@ -273,16 +279,29 @@ fn renumbered(text: &str) -> String {
     out
 }
 
-fn write_form(out: &mut String, p: &str, sample: &str, n: u32, cut: &Cut) {
+/// The line that adds `n` to `counter`, if counting.
+fn counting(counter: Option<(&str, u32)>) -> String {
+    counter.map_or(String::new(), |(c, n)| format!("    {c} += {n}u;\n"))
+}
+
+fn write_form(
+    out: &mut String,
+    p: &str,
+    sample: &str,
+    n: u32,
+    cut: &Cut,
+    count: Option<(&str, u32)>,
+) {
     let full = cut.full.replace("RESULT(", &format!("{sample}("));
+    let count = counting(count);
     writeln!(
         out,
-        "fn {p}sdf_f{n}(p: vec3<f32>, b: u32) -> {sample} {{\n{full}}}\n"
+        "fn {p}sdf_f{n}(p: vec3<f32>, b: u32) -> {sample} {{\n{count}{full}}}\n"
     )
     .unwrap();
     writeln!(
         out,
-        "fn {p}sdf_f{n}_d(p: vec3<f32>, b: u32) -> f32 {{\n{}}}\n",
+        "fn {p}sdf_f{n}_d(p: vec3<f32>, b: u32) -> f32 {{\n{count}{}}}\n",
         cut.distance
     )
     .unwrap();
@@ -320,12 +339,13 @@ fn push_node(data: &mut Vec<f32>, bound: &Bound, kind: NodeKind) {
 
 /// `{p}group_lower(n, q)`: the lower bound of node `n` (its table offset) at `q`, as
 /// `Bound::lower` computes it.
-fn write_lower(out: &mut String, p: &str, t: &str) {
+fn write_lower(out: &mut String, p: &str, t: &str, counter: Option<&str>) {
     let margin = literal(MARGIN as f32);
+    let count = counting(counter.map(|c| (c, 1)));
     writeln!(
         out,
         "fn {p}group_lower(n: u32, q: vec3<f32>) -> f32 {{
-    let growth = {t}(n + 6u);
+{count}    let growth = {t}(n + 6u);
     if growth <= 0.0 {{
         return -{HUGE};
     }}

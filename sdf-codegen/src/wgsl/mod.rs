@@ -36,6 +36,13 @@ pub struct WgslOptions {
     /// Where the table of a scene with groups lives (`Program::groups`: unions of many
     /// members, evaluated from the members their bounds cannot rule out).
     pub table: TableBinding,
+    /// Count the primitive formulas and bound tests the functions run (the kernel's cost
+    /// outputs): the module declares `var<private> {prefix}primitive_evaluations: u32` and
+    /// `fn {prefix}primitive_count(evaluations: u32) -> u32`, the count since the counter was
+    /// last set to 0 over that many evaluations. Without groups every evaluation runs every
+    /// primitive, and nothing is counted as it runs. Off by default: standalone functions
+    /// count nothing.
+    pub count: bool,
 }
 
 /// Where the scene's table (its groups' members and bounds) lives.
@@ -66,6 +73,7 @@ impl Default for WgslOptions {
             binding: 0,
             gradient: false,
             table: TableBinding::Const,
+            count: false,
         }
     }
 }
@@ -167,7 +175,38 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
         .collect();
     let table_name = format!("{p}table");
     let table_at = format!("{p}table_at");
-    let groups = groups::print(program, &used, uniforms.as_ref(), p, &table_at);
+    let counter = format!("{p}primitive_evaluations");
+    let grouped = used.iter().any(|&u| u);
+    if options.count {
+        let count = match grouped {
+            true => counter.clone(),
+            false => format!("evaluations * {}u", program.primitives()),
+        };
+        writeln!(
+            src,
+            "var<private> {counter}: u32;\n\n\
+             fn {p}primitive_count(evaluations: u32) -> u32 {{\n    return {count};\n}}\n"
+        )
+        .unwrap();
+    }
+    let counter = (options.count && grouped).then_some(counter);
+    // The primitives a function evaluates outside its groups, added on every call (a
+    // group's function counts its own).
+    let count_outside = |roots: &[Id]| match &counter {
+        Some(c) => format!(
+            "    {c} += {}u;\n",
+            Outside::new(program, roots).primitives(program)
+        ),
+        None => String::new(),
+    };
+    let groups = groups::print(
+        program,
+        &used,
+        uniforms.as_ref(),
+        p,
+        &table_at,
+        counter.as_deref(),
+    );
     let table = (!groups.table.is_empty()).then(|| {
         let binding = match options.table {
             TableBinding::Const => {
@@ -213,9 +252,11 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
 
     let mut printer = Printer::new(program, uniforms.as_ref());
     printer.outline(&mut src, p, &outside_of(program, out.distance));
-    printer.group_calls(&groups.calls, false);
+    printer.group_calls(&groups.calls, None);
     let body = printer.statements(&[out.distance], true);
-    chunk::function(&mut src, &sdf, "f32", body, &printer.operand(out.distance));
+    let counted = count_outside(&[out.distance]);
+    let ret = printer.operand(out.distance);
+    chunk::function(&mut src, &sdf, "f32", &counted, body, &ret);
 
     // Where the colour does not depend on the point (no `.color(..)` in the scene, or one
     // colour for all of it), sdf_color reuses sdf instead of repeating its work.
@@ -226,23 +267,30 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
     if color_varies {
         // Colour needs the distances of every operand: printed in full, without helpers.
         printer.clear_inlining();
-        printer.group_calls(&groups.calls, true);
+        printer.group_calls(&groups.calls, Some(&sample));
         let body = printer.statements(&[out.distance, out.color], true);
         let ret = format!(
             "{sample}({}, {})",
             printer.operand(out.distance),
             printer.operand(out.color)
         );
-        chunk::function(&mut src, &sdf_color, &sample, body, &ret);
+        let counted = count_outside(&[out.distance, out.color]);
+        chunk::function(&mut src, &sdf_color, &sample, &counted, body, &ret);
     } else {
+        // (`sdf` counts its own.)
         let body = printer.statements(&[out.color], true);
         let ret = format!("{sample}({sdf}(p), {})", printer.operand(out.color));
-        chunk::function(&mut src, &sdf_color, &sample, body, &ret);
+        chunk::function(&mut src, &sdf_color, &sample, "", body, &ret);
     }
 
     if let Some(name) = &sdf_grad {
+        // The gradient evaluates the whole Program, groups unpruned.
+        let counted = match &counter {
+            Some(c) => format!("    {c} += {}u;\n", program.primitives()),
+            None => String::new(),
+        };
         let (body, ret) = gradient::statements(&mut printer, out.distance);
-        chunk::function(&mut src, name, "vec4<f32>", body, &ret);
+        chunk::function(&mut src, name, "vec4<f32>", &counted, body, &ret);
     }
     src.truncate(src.trim_end().len() + 1);
 
@@ -366,6 +414,9 @@ pub(crate) struct Printer<'a> {
     calls: Vec<Option<String>>,
     /// The value a group's call reads (its point), which must be computed before it.
     call_inputs: Vec<Option<Id>>,
+    /// Values named for the whole sample of a group's call (of this type), read as
+    /// `.distance` where used and `.color` by the group's colour: one call for both.
+    samples: Vec<Option<String>>,
     /// Operands printed under another name: (instruction, operand position) to the name of a
     /// helper's parameter, inside that helper (or a table read, inside a group's form).
     pub(crate) arg_names: rustc_hash::FxHashMap<(Id, u8), String>,
@@ -379,6 +430,7 @@ impl<'a> Printer<'a> {
             inlined: vec![None; program.len()],
             calls: vec![None; program.len()],
             call_inputs: vec![None; program.len()],
+            samples: vec![None; program.len()],
             arg_names: Default::default(),
         }
     }
@@ -388,11 +440,13 @@ impl<'a> Printer<'a> {
         self.inlined = vec![None; self.program.len()];
         self.calls = vec![None; self.program.len()];
         self.call_inputs = vec![None; self.program.len()];
+        self.samples = vec![None; self.program.len()];
     }
 
     /// Computes each printed group's own outputs by a call of its function: the distance
-    /// alone, or (`color`) distance and colour from the full one.
-    fn group_calls(&mut self, calls: &[Option<groups::GroupCall>], color: bool) {
+    /// alone, or (`color`) distance and colour from one call of the full one, whose result
+    /// (a `sample`) the distance's value holds.
+    fn group_calls(&mut self, calls: &[Option<groups::GroupCall>], color: Option<&str>) {
         for (group, call) in self.program.groups().iter().zip(calls) {
             let Some(call) = call else { continue };
             let [distance, own_color] = group.own_outputs();
@@ -402,9 +456,11 @@ impl<'a> Printer<'a> {
                 self.call_inputs[id.index()] = Some(group.point);
             };
             match (distance, own_color) {
-                (Some(d), Some(c)) if color => {
-                    set(d, format!("{}(p, {q}).distance", call.full));
-                    set(c, format!("{}(p, {q}).color", call.full));
+                (Some(d), Some(c)) if color.is_some() => {
+                    set(d, format!("{}(p, {q})", call.full));
+                    self.samples[d.index()] = color.map(str::to_string);
+                    self.calls[c.index()] = Some(format!("v{}.color", d.index()));
+                    self.call_inputs[c.index()] = Some(d);
                 }
                 (Some(d), _) => set(d, format!("{}(p, {q})", call.distance)),
                 _ => {}
@@ -499,9 +555,13 @@ impl<'a> Printer<'a> {
                 };
                 self.inlined[id.index()] = Some((text, depth));
             } else {
+                let ty = match &self.samples[id.index()] {
+                    Some(sample) => sample.clone(),
+                    None => wgsl_type(program.ty(id)).into(),
+                };
                 stmts.push(Stmt {
                     name: format!("v{}", id.index()),
-                    ty: wgsl_type(program.ty(id)).into(),
+                    ty,
                     text,
                 });
             }
@@ -582,9 +642,10 @@ impl<'a> Printer<'a> {
                 format!("{}.{}", u.var_name, f.wgsl_name)
             }
             _ if self.is_inline(id) => self.expr(id),
-            _ => match &self.inlined[id.index()] {
-                Some((text, _)) => text.clone(),
-                None => format!("v{}", id.index()),
+            _ => match (&self.inlined[id.index()], &self.samples[id.index()]) {
+                (Some((text, _)), _) => text.clone(),
+                (None, Some(_)) => format!("v{}.distance", id.index()),
+                (None, None) => format!("v{}", id.index()),
             },
         }
     }

@@ -72,7 +72,6 @@ impl Pruning {
         let mut steps = Vec::new();
         let mut placed = vec![false; groups.len()];
         let mut tapes = Vec::new();
-        let mut grouped = 0;
         for i in (0..program.len()).filter(|&i| outside.live[i]) {
             match outside.group_of(Id::new(i)) {
                 None => steps.push(Step::Inst(i as u32)),
@@ -80,7 +79,6 @@ impl Pruning {
                     placed[g] = true;
                     steps.push(Step::Group(tapes.len() as u32));
                     let group = &groups[g];
-                    grouped += group.primitives();
                     tapes.push(GroupTape::new(group, group.own_outputs()[1]));
                 }
                 Some(_) => {}
@@ -95,7 +93,7 @@ impl Pruning {
         Some(Pruning {
             steps,
             groups: tapes,
-            outside: program.primitives().saturating_sub(grouped),
+            outside: outside.primitives(program),
             longest,
         })
     }

@@ -315,6 +315,23 @@ impl Outside {
         Outside { live, group_of }
     }
 
+    /// The primitives evaluated outside the groups at every point: those of `program` less
+    /// those of the groups whose outputs are needed (each of which counts its own work).
+    pub fn primitives(&self, program: &Program) -> u64 {
+        let grouped: u64 = program
+            .groups()
+            .iter()
+            .filter(|g| {
+                g.own_outputs()
+                    .iter()
+                    .flatten()
+                    .any(|o| self.live[o.index()])
+            })
+            .map(Group::primitives)
+            .sum();
+        program.primitives().saturating_sub(grouped)
+    }
+
     /// The group whose own output `id` is.
     pub fn group_of(&self, id: Id) -> Option<usize> {
         match self.group_of[id.index()] {

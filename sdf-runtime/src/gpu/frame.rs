@@ -1,6 +1,7 @@
 //! The resources of one stage and image size, and the encoding of one frame: the uniform
 //! slots (the pre-pass, the depth pass, then one per band), the output, the tile starts, the
-//! depth range, a bind group per slot, and the compute pass that dispatches them.
+//! frame's sums (the depth range and the costs), a bind group per slot, and the compute pass
+//! that dispatches them.
 
 use sdf_codegen::kernel::{FRAME_SIZE, Frame, Pass, TILE_START_SIZE, Tile, WORKGROUP};
 use sdf_codegen::{SceneTable, UniformLayout};
@@ -24,19 +25,22 @@ pub(super) struct StageKernel {
 }
 
 /// The resources of one image size: uniform slots (the pre-pass, the depth pass, then one
-/// per band), the output, the tile starts, the depth range, and a bind group per slot.
+/// per band), the output, the tile starts, the frame's sums, and a bind group per slot.
 pub(super) struct Target {
     pub(super) size: (u32, u32),
     pub(super) bands: Vec<Tile>,
     pub(super) slots: wgpu::Buffer,
     pub(super) output: wgpu::Buffer,
     pub(super) starts: wgpu::Buffer,
-    pub(super) depth_range: wgpu::Buffer,
+    /// The picture stage's `sums`: the depth range, then the evaluations and primitive
+    /// evaluations as 64-bit sums (`picture.wgsl`).
+    pub(super) sums: wgpu::Buffer,
     pub(super) groups: Vec<wgpu::BindGroup>,
     /// Readback buffers for the output, made when first needed.
     pub(super) staging: Vec<wgpu::Buffer>,
-    /// The readback buffer of the tile starts, made when first needed.
+    /// The readback buffers of the tile starts and of the sums, made when first needed.
     starts_readback: Option<wgpu::Buffer>,
+    sums_readback: Option<wgpu::Buffer>,
     /// Timestamp queries by use, made when first needed.
     timers: Vec<(TimerUse, Timer)>,
 }
@@ -154,10 +158,10 @@ impl Target {
             (across * down) as u64 * TILE_START_SIZE as u64,
             storage,
         )?;
-        let depth_range = gpu.buffer(
-            "depth range",
-            8,
-            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        let sums = gpu.buffer(
+            "frame sums",
+            SUMS as u64 * 4,
+            storage | wgpu::BufferUsages::COPY_DST,
         )?;
         let groups = (0..FIRST_BAND_SLOT + bands.len())
             .map(|slot| {
@@ -170,7 +174,7 @@ impl Target {
                         }),
                         output.as_entire_binding(),
                         starts.as_entire_binding(),
-                        depth_range.as_entire_binding(),
+                        sums.as_entire_binding(),
                     ];
                     let entries: Vec<_> = entries
                         .into_iter()
@@ -194,10 +198,11 @@ impl Target {
             slots,
             output,
             starts,
-            depth_range,
+            sums,
             groups,
             staging: Vec::new(),
             starts_readback: None,
+            sums_readback: None,
             timers: Vec::new(),
         })
     }
@@ -227,14 +232,22 @@ impl Target {
 
     /// The readback buffer of the tile starts.
     pub(super) fn starts_readback(&mut self, gpu: &Gpu) -> Result<wgpu::Buffer, GpuError> {
-        if self.starts_readback.is_none() {
-            self.starts_readback = Some(gpu.buffer(
-                "tile starts readback",
-                self.starts.size(),
-                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            )?);
-        }
-        Ok(self.starts_readback.clone().expect("made above"))
+        readback(
+            gpu,
+            &mut self.starts_readback,
+            "tile starts readback",
+            &self.starts,
+        )
+    }
+
+    /// The readback buffer of the sums.
+    pub(super) fn sums_readback(&mut self, gpu: &Gpu) -> Result<wgpu::Buffer, GpuError> {
+        readback(
+            gpu,
+            &mut self.sums_readback,
+            "frame sums readback",
+            &self.sums,
+        )
     }
 
     /// Readback buffer `i` of the size of the output.
@@ -251,9 +264,37 @@ impl Target {
     }
 }
 
+/// `slot`, or a new readback buffer of the size of `of` kept there.
+fn readback(
+    gpu: &Gpu,
+    slot: &mut Option<wgpu::Buffer>,
+    label: &str,
+    of: &wgpu::Buffer,
+) -> Result<wgpu::Buffer, GpuError> {
+    if slot.is_none() {
+        *slot = Some(gpu.buffer(
+            label,
+            of.size(),
+            wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        )?);
+    }
+    Ok(slot.clone().expect("made above"))
+}
+
+/// The words of the picture stage's `sums`: the depth range, then two 64-bit sums.
+const SUMS: usize = 6;
+
+/// The frame's evaluations and primitive evaluations from the bytes of its sums.
+pub(super) fn costs_of(bytes: &[u8]) -> (u64, u64) {
+    let words: Vec<u32> = bytemuck::pod_collect_to_vec(bytes);
+    let sum = |at: usize| words[at] as u64 | (words[at + 1] as u64) << 32;
+    (sum(2), sum(4))
+}
+
 /// A frame ready to encode: the kernel's pipeline and parameter group, the resources of
 /// the view's size, and what the pass dispatches: the pre-pass where `marching` has it, the
-/// pixels, and the depth picture's second pass, in workgroups of `workgroup`.
+/// pixels, and the depth picture's second pass, in workgroups of `workgroup`; whether the
+/// picture stage sums the frame's costs.
 pub(super) struct Prepared<'k> {
     pub(super) pipeline: &'k wgpu::ComputePipeline,
     pub(super) params: Option<&'k SceneGroup>,
@@ -261,6 +302,7 @@ pub(super) struct Prepared<'k> {
     pub(super) marching: Marching,
     pub(super) output: Output,
     pub(super) workgroup: [u32; 2],
+    pub(super) count: bool,
 }
 
 impl Prepared<'_> {
@@ -283,8 +325,8 @@ pub(super) fn write_params(gpu: &Gpu, kernel: &StageKernel, view: &View) {
     }
 }
 
-/// Fills the uniform slots for a frame of `view`, and resets the depth range for a depth
-/// picture.
+/// Fills the uniform slots for a frame of `view`, and resets the sums for a depth picture or
+/// a counted frame.
 pub(super) fn write_slots(gpu: &Gpu, frame: &Prepared, view: &View) {
     let target = &frame.target;
     let (w, h) = target.size;
@@ -296,10 +338,10 @@ pub(super) fn write_slots(gpu: &Gpu, frame: &Prepared, view: &View) {
         origin: [0, 0],
         size: [w, h],
     };
-    let slot = |tile, pass: Pass| Frame {
-        picture,
-        pass_kind: pass as u32,
-        ..Frame::new(view, &frame.marching, tile)
+    let slot = |tile, pass: Pass| {
+        let mut f = Frame::new(view, &frame.marching, tile);
+        (f.picture, f.pass_kind, f.count) = (picture, pass as u32, frame.count as u32);
+        f
     };
     let mut bytes = vec![0u8; target.slots.size() as usize];
     let mut put = |at: usize, f: Frame| {
@@ -316,9 +358,10 @@ pub(super) fn write_slots(gpu: &Gpu, frame: &Prepared, view: &View) {
         put(FIRST_BAND_SLOT + i, slot(*band, Pass::Pixels));
     }
     gpu.queue.write_buffer(&target.slots, 0, &bytes);
-    if frame.depth() {
+    if frame.depth() || frame.count {
+        let zero: [u32; SUMS] = [u32::MAX, 0, 0, 0, 0, 0];
         gpu.queue
-            .write_buffer(&target.depth_range, 0, bytemuck::cast_slice(&[u32::MAX, 0]));
+            .write_buffer(&target.sums, 0, bytemuck::cast_slice(&zero));
     }
 }
 

@@ -18,7 +18,7 @@ use sdf_codegen::UniformLayout;
 use wgpu::util::DeviceExt;
 
 pub use renderer::{
-    Drawn, FrameTimes, GpuPicture, GpuRender, Output, Renderer, Timing, TimingSource,
+    Drawn, FrameCosts, FrameTimes, GpuPicture, GpuRender, Output, Renderer, Timing, TimingSource,
 };
 
 /// Why the GPU could not do what was asked.

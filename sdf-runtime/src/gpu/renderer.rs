@@ -18,7 +18,9 @@ use sdf_codegen::kernel::{self, KernelOptions, PIXEL_SIZE, Stage, TileStart, WOR
 use sdf_dsl::Program;
 use sdf_march::{Lighting, Marching, Method, Picture, Render, View};
 
-use super::frame::{Prepared, StageKernel, TimerUse, encode_pass, write_params, write_slots};
+use super::frame::{
+    Prepared, StageKernel, TimerUse, costs_of, encode_pass, write_params, write_slots,
+};
 use super::{Gpu, GpuError, naga_source};
 
 /// Where a GPU time comes from.
@@ -65,6 +67,27 @@ pub struct GpuPicture {
     pub height: u32,
     pub rgb: Vec<u8>,
     pub timing: Timing,
+    /// What the frame cost, where it was counted ([`Renderer::counted_picture`]).
+    pub costs: Option<FrameCosts>,
+}
+
+/// What one frame cost, summed on the GPU: every evaluation of the scene, and every
+/// primitive formula and bound test they ran, the cone pre-pass's included.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrameCosts {
+    pub pixels: u64,
+    pub evaluations: u64,
+    pub primitive_evaluations: u64,
+}
+
+impl FrameCosts {
+    pub fn evaluations_per_pixel(&self) -> f64 {
+        self.evaluations as f64 / self.pixels.max(1) as f64
+    }
+
+    pub fn primitive_evaluations_per_pixel(&self) -> f64 {
+        self.primitive_evaluations as f64 / self.pixels.max(1) as f64
+    }
 }
 
 /// What a frame writes.
@@ -148,10 +171,7 @@ fn pruned_as<'p>(program: &'p Program, view: &View) -> std::borrow::Cow<'p, Prog
 impl Gpu {
     /// Renders `view` of `program` on this GPU: every pixel's full record.
     pub fn render(&self, program: &Program, view: &View) -> Result<GpuRender, GpuError> {
-        view.validate_for(program)?;
-        let program = pruned_as(program, view);
-        self.renderer(&program, &view.lighting, view.settings.method)?
-            .render(view)
+        self.renderer_for(program, view)?.render(view)
     }
 
     /// The 8-bit `picture` of `view` of `program`, drawn on this GPU.
@@ -161,10 +181,15 @@ impl Gpu {
         view: &View,
         picture: Picture,
     ) -> Result<GpuPicture, GpuError> {
+        self.renderer_for(program, view)?.picture(view, picture)
+    }
+
+    /// A renderer of `program` for views like `view`: its lighting and method, pruned as its
+    /// settings say.
+    pub fn renderer_for(&self, program: &Program, view: &View) -> Result<Renderer<'_>, GpuError> {
         view.validate_for(program)?;
         let program = pruned_as(program, view);
-        self.renderer(&program, &view.lighting, view.settings.method)?
-            .picture(view, picture)
+        self.renderer(&program, &view.lighting, view.settings.method)
     }
 
     /// A renderer of `program` with `lighting` and `method`, to render many views; each
@@ -252,6 +277,7 @@ impl Renderer<'_> {
         let staging = frame.target.staging(gpu, 0)?;
         let mut pixels = Vec::with_capacity(w as usize * h as usize);
         let (mut ms, mut wall_ms) = (0.0, 0.0);
+        let mut primitive_evaluations = 0;
         let bands = frame.target.bands.len();
         let timer = frame.target.timer(gpu, TimerUse::Records, bands)?;
         let starts = match frame.marching.prepass {
@@ -283,6 +309,12 @@ impl Renderer<'_> {
             })?;
             let records = gpu.map(&staging, bytes)?;
             wall_ms += start.elapsed().as_secs_f64() * 1e3;
+            primitive_evaluations += records
+                .chunks_exact(PIXEL_SIZE)
+                .map(|r| {
+                    bytemuck::pod_read_unaligned::<kernel::Pixel>(r).primitive_evaluations as u64
+                })
+                .sum::<u64>();
             pixels.extend(
                 kernel::decode_pixels(&records).map_err(|e| GpuError::Runtime(e.to_string()))?,
             );
@@ -293,30 +325,26 @@ impl Renderer<'_> {
         if let Some(timer) = &timer {
             ms = timer.read(gpu)?.iter().sum();
         }
-        let prepass_evaluations = match starts {
-            Some(buffer) => {
-                let bytes = gpu.map(&buffer, buffer.size())?;
-                bytemuck::pod_collect_to_vec::<u8, TileStart>(&bytes)
-                    .iter()
-                    .map(|s| s.evaluations as u64)
-                    .sum()
+        let mut prepass_evaluations = 0;
+        if let Some(buffer) = starts {
+            let bytes = gpu.map(&buffer, buffer.size())?;
+            for s in bytemuck::pod_collect_to_vec::<u8, TileStart>(&bytes) {
+                prepass_evaluations += s.evaluations as u64;
+                primitive_evaluations += s.primitive_evaluations as u64;
             }
-            None => 0,
-        };
-        // Unpruned, the kernel evaluates every primitive at every evaluation; pruned, it does
-        // not count them (yet).
-        let program = self.compiled.as_ref().map(|c| &c.2);
-        let pruned = program.is_some_and(|p| !p.groups().is_empty());
-        let primitives = program.map_or(0, |p| p.primitives());
-        let evaluations: u64 = pixels.iter().map(|p| p.evaluations as u64).sum();
+        }
+        let pruned = self
+            .compiled
+            .as_ref()
+            .is_some_and(|c| !c.2.groups().is_empty());
         Ok(GpuRender {
             render: Render {
                 width: w,
                 height: h,
                 pixels,
                 prepass_evaluations,
-                primitive_evaluations: (!pruned)
-                    .then_some((evaluations + prepass_evaluations) * primitives),
+                // (A kernel from elsewhere counts none.)
+                primitive_evaluations: self.generated.then_some(primitive_evaluations),
                 pruned,
             },
             adapter: gpu.adapter.clone(),
@@ -335,7 +363,21 @@ impl Renderer<'_> {
         if !self.picture_fits(view) {
             return self.picture_from_records(view, picture);
         }
-        self.submit_picture(view, picture, None, 0)?
+        self.submit_picture(view, picture, None, 0, false)?
+            .finish(self.gpu)
+    }
+
+    /// [`Renderer::picture`] with the frame's costs, summed on the GPU (the picture stage adds
+    /// each pixel's to the frame's sums; no records come back).
+    pub fn counted_picture(
+        &mut self,
+        view: &View,
+        picture: Picture,
+    ) -> Result<GpuPicture, GpuError> {
+        if !self.picture_fits(view) {
+            return self.picture_from_records(view, picture);
+        }
+        self.submit_picture(view, picture, None, 0, true)?
             .finish(self.gpu)
     }
 
@@ -346,11 +388,22 @@ impl Renderer<'_> {
         picture: Picture,
     ) -> Result<GpuPicture, GpuError> {
         let frame = self.render(view)?;
+        let render = &frame.render;
         Ok(GpuPicture {
             width: view.width,
             height: view.height,
-            rgb: frame.render.rgb8(picture, view.settings.max_steps),
+            rgb: render.rgb8(picture, view.settings.max_steps),
             timing: frame.timing,
+            costs: render.primitive_evaluations.map(|p| FrameCosts {
+                pixels: render.pixels.len() as u64,
+                evaluations: render
+                    .pixels
+                    .iter()
+                    .map(|p| p.evaluations as u64)
+                    .sum::<u64>()
+                    + render.prepass_evaluations,
+                primitive_evaluations: p,
+            }),
         })
     }
 
@@ -377,7 +430,7 @@ impl Renderer<'_> {
                 each(done.index, done.finish(gpu)?);
             }
             let slot = i % IN_FLIGHT;
-            let frame = self.submit_picture(view, picture, Some(slot), i)?;
+            let frame = self.submit_picture(view, picture, Some(slot), i, false)?;
             pending.push_back(frame);
         }
         while let Some(done) = pending.pop_front() {
@@ -525,19 +578,26 @@ impl Renderer<'_> {
     }
 
     /// Encodes and submits one picture frame, copied into readback slot `slot` if given
-    /// (else read from the output in pieces when it is finished).
+    /// (else read from the output in pieces when it is finished), its costs summed and read
+    /// back if `count`.
     fn submit_picture(
         &mut self,
         view: &View,
         picture: Picture,
         slot: Option<usize>,
         index: usize,
+        count: bool,
     ) -> Result<InFlight, GpuError> {
         let gpu = self.gpu;
-        let frame = self.prepare(view, Output::Picture(picture))?;
+        let mut frame = self.prepare(view, Output::Picture(picture))?;
+        frame.count = count;
         let staging = match slot {
             Some(slot) => Some(frame.target.staging(gpu, slot)?),
             None => None,
+        };
+        let sums = match count {
+            true => Some(frame.target.sums_readback(gpu)?),
+            false => None,
         };
         let timer = frame
             .target
@@ -549,12 +609,16 @@ impl Renderer<'_> {
                 let output = &frame.target.output;
                 encoder.copy_buffer_to_buffer(output, 0, staging, 0, staging.size());
             }
+            if let Some(sums) = &sums {
+                encoder.copy_buffer_to_buffer(&frame.target.sums, 0, sums, 0, sums.size());
+            }
             gpu.queue.submit([encoder.finish()]);
         })?;
         Ok(InFlight {
             index,
             width: view.width,
             height: view.height,
+            costs: sums.map(super::Mapping::start),
             picture: match staging {
                 Some(staging) => Readback::Slot(super::Mapping::start(staging)),
                 None => Readback::Pieces(frame.target.output.clone()),
@@ -584,6 +648,7 @@ impl Renderer<'_> {
             marching,
             output,
             workgroup,
+            count: false,
         })
     }
 
@@ -668,6 +733,8 @@ struct InFlight {
     index: usize,
     width: u32,
     height: u32,
+    /// The frame's sums being read back, where it is counted.
+    costs: Option<super::Mapping>,
     picture: Readback,
     times: Option<super::Mapping>,
     start: Instant,
@@ -698,6 +765,17 @@ impl InFlight {
             Some(t) => gpu.pair_ms(&t.finish(gpu)?).iter().sum(),
             None => wall_ms,
         };
+        let costs = match self.costs {
+            Some(sums) => {
+                let (evaluations, primitive_evaluations) = costs_of(&sums.finish(gpu)?);
+                Some(FrameCosts {
+                    pixels: self.width as u64 * self.height as u64,
+                    evaluations,
+                    primitive_evaluations,
+                })
+            }
+            None => None,
+        };
         Ok(GpuPicture {
             width: self.width,
             height: self.height,
@@ -707,6 +785,7 @@ impl InFlight {
                 source: gpu.timing_source(),
                 wall_ms,
             },
+            costs,
         })
     }
 }
