@@ -190,13 +190,15 @@ pub fn run(args: Args) -> Result<(), Failure> {
         write_atomically(path, &aov_exr(render)?)?;
     }
     if stats {
-        let figures = match (renderer.as_mut(), &single) {
-            (Some(renderer), _) => {
+        let figures = match (renderer.as_mut(), &single, gpu.as_ref()) {
+            (Some(renderer), _, Some(gpu)) => {
                 let counted = renderer.counted_picture(&view, picture)?;
-                Stats::of_picture(&program, &view, &counted, &backend)
+                let kernel = gpu.kernel_program(&program, view.settings.prune);
+                let pruned = !kernel.groups().is_empty();
+                Stats::of_picture(&program, &view, &counted, pruned, &backend)
             }
-            (None, Some(render)) => Stats::of_render(&program, &view, render, &backend),
-            (None, None) => unreachable!("the CPU's figures come from its records"),
+            (_, Some(render), _) => Stats::of_render(&program, &view, render, &backend),
+            _ => unreachable!("the CPU's figures come from its records"),
         };
         let stats = Stats {
             wgsl_ms,

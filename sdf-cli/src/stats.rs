@@ -47,11 +47,13 @@ impl Stats {
         }
     }
 
-    /// The figures of a counted GPU `picture` of `view` of `program`; no times but its GPU ms.
+    /// The figures of a counted GPU `picture` of `view` of `program`, by a kernel that
+    /// `pruned` or not; no times but its GPU ms.
     pub fn of_picture(
         program: &Program,
         view: &View,
         picture: &GpuPicture,
+        pruned: bool,
         adapter: &str,
     ) -> Stats {
         let costs = picture.costs;
@@ -59,7 +61,7 @@ impl Stats {
             gpu_ms: Some(picture.timing.ms),
             evaluations_per_pixel: costs.map_or(f64::NAN, |c| c.evaluations_per_pixel()),
             primitive_evaluations_per_pixel: costs.map(|c| c.primitive_evaluations_per_pixel()),
-            pruned: view.settings.prune && !program.groups().is_empty(),
+            pruned,
             ..Stats::empty(program, view, adapter)
         }
     }

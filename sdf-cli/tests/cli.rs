@@ -937,12 +937,19 @@ fn stats_report_the_costs_and_whether_the_scene_was_pruned() {
             "{counted} against {all}"
         );
         // Pruned, the same evaluations run far fewer (the GPU sums its counts on the card).
-        assert_eq!(pruned["pruned"], true, "{backend}");
+        // A CPU adapter's kernels prune only groups of thousands of members: lavapipe runs
+        // this one unpruned, and says so.
+        let cpu_adapter = pruned["adapter"]
+            .as_str()
+            .is_some_and(|a| a.contains("llvmpipe"));
+        assert_eq!(pruned["pruned"], !cpu_adapter, "{backend}: {pruned}");
         assert_eq!(
             pruned["evaluations_per_pixel"],
             unpruned["evaluations_per_pixel"]
         );
-        assert!(per_pixel(&pruned, "primitive_evaluations_per_pixel") < counted / 3.0);
+        if !cpu_adapter {
+            assert!(per_pixel(&pruned, "primitive_evaluations_per_pixel") < counted / 3.0);
+        }
         // A union of two shapes is no group: not pruned, and it says so.
         let small = stats_of(
             "sphere(1.0) | plane(vec3(0.0, 1.0, 0.0), 1.0)",

@@ -234,7 +234,9 @@ fn a_group_whose_colour_folds_to_an_earlier_value_runs_after_its_point() {
 
 /// The GPU runs the same pruning: its renders of big scenes (a 1,000-primitive grid, a
 /// 150-atom molecule) and of every eighth case inside a group cross-check against the f64
-/// mirror with nothing unexplained, and say they were pruned.
+/// mirror with nothing unexplained, and say they were pruned. (The kernels prune every
+/// group here, though lavapipe's own choice would prune none this small:
+/// `Gpu::kernel_program`.)
 #[test]
 fn pruned_kernels_cross_check_with_nothing_unexplained() {
     let Some(gpu) = sdf_tests::conformance::gpu() else {
@@ -275,7 +277,10 @@ fn pruned_kernels_cross_check_with_nothing_unexplained() {
         assert!(!program.groups().is_empty(), "{name}: a group");
         for &method in methods {
             let view = view(scene, 32, 24, method, lighting_of(0));
-            let frame = gpu.render(&program, &view).expect("renders");
+            let frame = gpu
+                .renderer(&program, &view.lighting, method)
+                .and_then(|mut r| r.render(&view))
+                .expect("renders");
             assert!(frame.render.pruned, "{name}: pruned on the GPU");
             let report =
                 sdf_runtime::check::cross_check(&program, &view, &frame.render, gpu.adapter())
@@ -309,7 +314,13 @@ fn the_gpu_counts_primitive_evaluations_as_the_mirror_does() {
             view.settings.prune = prune;
             let what = format!("{name}, pruned {prune}");
             let cpu = march::render::<f32>(&program, &view).expect("renders");
-            let mut renderer = gpu.renderer_for(&program, &view).expect("compiles");
+            let kernel = match prune {
+                true => program.clone(),
+                false => program.without_groups(),
+            };
+            let mut renderer = gpu
+                .renderer(&kernel, &view.lighting, view.settings.method)
+                .expect("compiles");
             let records = renderer.render(&view).expect("renders").render;
             let (want, got) = (
                 cpu.primitive_evaluations.expect("the CPU counts"),
@@ -331,6 +342,26 @@ fn the_gpu_counts_primitive_evaluations_as_the_mirror_does() {
             );
         }
     }
+}
+
+/// A CPU adapter's kernels prune only groups of thousands of members, where pruning's frame
+/// catches up with straight-line code there (`Gpu::kernel_program` has the measurements);
+/// `--no-prune` prunes none.
+#[test]
+fn lavapipe_prunes_only_groups_of_thousands() {
+    let Some(gpu) = sdf_tests::conformance::gpu() else {
+        return;
+    };
+    if !gpu.adapter().contains("llvmpipe") {
+        return;
+    }
+    let groups = |n: usize, prune: bool| {
+        let program = lower(&scenes::grid(n).shape).expect("lowers");
+        gpu.kernel_program(&program, prune).groups().len()
+    };
+    assert_eq!(groups(1_000, true), 0);
+    assert_eq!(groups(5_000, true), 1);
+    assert_eq!(groups(5_000, false), 0);
 }
 
 /// The kernel carries each form of member once and the members as data: ten times the

@@ -57,7 +57,6 @@ pub fn run(args: Args) -> Result<(), Failure> {
         ));
     }
     let (name, scene, program) = load(args.scene.as_deref())?;
-    let program = pruned_as(program, !args.common.no_prune);
     let session = Session::new(
         name,
         args.scene.clone(),
@@ -71,14 +70,4 @@ pub fn run(args: Args) -> Result<(), Failure> {
         return offscreen::run(gpu, session, frames);
     }
     window::run(session, args.screenshot)
-}
-
-/// `program`, without its groups where pruning is off (a renderer prunes the groups of the
-/// Program it is given).
-pub fn pruned_as(program: sdf_runtime::dsl::Program, prune: bool) -> sdf_runtime::dsl::Program {
-    if prune {
-        program
-    } else {
-        program.without_groups()
-    }
 }

@@ -114,12 +114,12 @@ fn build(
             *last_text = Some(text.clone());
             let (scene, program) =
                 parse(&path.display().to_string(), &text).map_err(|f| f.message)?;
-            (scene, super::pruned_as(program, prune))
+            (scene, program)
         }
         Source::Same(pair) => *pair,
     };
     let mut renderer = gpu
-        .renderer(&program, &lighting, method)
+        .renderer(&gpu.kernel_program(&program, prune), &lighting, method)
         .map_err(|e| format!("error: {e}"))?;
     renderer
         .compile(Output::Picture(Picture::Color))

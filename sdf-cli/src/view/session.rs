@@ -105,7 +105,8 @@ impl Session {
     /// Compiles the first renderer, here and now (the window waits for its first picture).
     pub fn compile(&mut self, gpu: &'static Gpu) -> Result<(), GpuError> {
         let start = Instant::now();
-        let mut renderer = gpu.renderer(&self.program, &self.view.lighting, self.method())?;
+        let program = gpu.kernel_program(&self.program, self.view.settings.prune);
+        let mut renderer = gpu.renderer(&program, &self.view.lighting, self.method())?;
         renderer.compile(Output::Picture(self.picture()))?;
         let compiled = (self.view.lighting, self.method());
         self.log_compiled(&renderer, compiled, start.elapsed().as_secs_f64() * 1e3);

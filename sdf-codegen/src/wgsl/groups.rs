@@ -31,8 +31,6 @@ use super::{Printer, UniformLayout, literal};
 const HUGE: &str = "3.0e38";
 /// Numbers of a node in the table.
 const NODE: usize = 10;
-/// The deepest walk of a tree: two entries a level, trees of up to 2^30 leaves.
-const STACK: usize = 64;
 
 /// The groups' functions and the scene's table.
 pub(crate) struct Groups {
@@ -117,6 +115,7 @@ pub(crate) fn print(
         data.extend(group.unbounded.iter().map(|&m| m as f32));
         let layout = Layout {
             table,
+            stack: depth(&group.nodes, 0) + 1,
             members: member_base,
             nodes,
             order,
@@ -152,6 +151,10 @@ pub(crate) fn print(
 /// Where a group's parts lie in the table.
 struct Layout<'a> {
     table: &'a str,
+    /// The most nodes a walk of the tree holds at once: its depth and one (a walk pops one
+    /// node and pushes two). WGSL zeroes a function's arrays at every call, so they are no
+    /// longer than that.
+    stack: usize,
     members: usize,
     nodes: usize,
     order: usize,
@@ -440,8 +443,8 @@ fn write_union(out: &mut String, name: &str, sample: &str, p: &str, l: &Layout) 
             best_m = m;
         }}
     }}
-    var stack: array<u32, {STACK}>;
-    var bounds: array<f32, {STACK}>;
+    var stack: array<u32, {stack}>;
+    var bounds: array<f32, {stack}>;
     stack[0] = 0u;
     bounds[0] = {p}group_lower({nodes}u, q);
     var top = {roots}u;
@@ -487,6 +490,7 @@ fn write_union(out: &mut String, name: &str, sample: &str, p: &str, l: &Layout) 
 }}
 ",
             ub_len = l.unbounded_len,
+            stack = l.stack,
             ub = l.unbounded,
             nodes = l.nodes,
             order = l.order,
@@ -568,7 +572,7 @@ fn write_smooth(out: &mut String, name: &str, sample: &str, p: &str, l: &Layout,
             "fn {name}{suffix}(p: vec3<f32>, q: vec3<f32>) -> {ty} {{
     var acc = {init};
     var have = false;
-    var stack: array<u32, {STACK}>;
+    var stack: array<u32, {stack}>;
     stack[0] = 0u;
     var top = 1u;
     loop {{
@@ -604,7 +608,16 @@ fn write_smooth(out: &mut String, name: &str, sample: &str, p: &str, l: &Layout,
 ",
             nodes = l.nodes,
             order = l.order,
+            stack = l.stack,
         )
         .unwrap();
+    }
+}
+
+/// The inner levels below node `n` (0 for a leaf, or for a group without nodes).
+fn depth(nodes: &[sdf_dsl::program::group::Node], n: u32) -> usize {
+    match nodes.get(n as usize).map(|node| node.kind) {
+        Some(NodeKind::Inner(a, b)) => 1 + depth(nodes, a).max(depth(nodes, b)),
+        _ => 0,
     }
 }

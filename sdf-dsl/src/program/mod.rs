@@ -289,6 +289,20 @@ impl Program {
         }
     }
 
+    /// The Program keeping only the groups of at least `members` members (the others are
+    /// evaluated whole, as their chains spell out).
+    pub fn with_groups_of_at_least(&self, members: usize) -> Program {
+        Program {
+            groups: self
+                .groups
+                .iter()
+                .filter(|g| g.members.len() >= members)
+                .cloned()
+                .collect(),
+            ..self.clone()
+        }
+    }
+
     /// The primitives the scene evaluates at every point, unpruned.
     pub fn primitives(&self) -> u64 {
         self.info().primitives as u64

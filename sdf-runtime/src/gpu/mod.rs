@@ -15,7 +15,16 @@ use std::borrow::Cow;
 use std::sync::{Arc, Mutex, mpsc};
 
 use sdf_codegen::UniformLayout;
+use sdf_dsl::Program;
 use wgpu::util::DeviceExt;
+
+/// The fewest members of a group that a CPU adapter's kernels prune: about where pruning's
+/// frame time meets the unpruned kernel's on lavapipe ([`Gpu::kernel_program`]).
+pub const CPU_ADAPTER_PRUNE_FROM: usize = 4096;
+/// The fewest members of a group that a GPU's kernels prune: a guess, not yet measured on a
+/// GPU, that a walk of a tree gains nothing over a handful of primitives in straight-line
+/// code.
+pub const GPU_PRUNE_FROM: usize = 16;
 
 pub use renderer::{
     Drawn, FrameCosts, FrameTimes, GpuPicture, GpuRender, Output, Renderer, Timing, TimingSource,
@@ -68,6 +77,8 @@ pub struct Gpu {
     adapter: String,
     wgpu_adapter: wgpu::Adapter,
     timestamps: bool,
+    /// The fewest members of a group its kernels prune ([`Gpu::kernel_program`]).
+    prune_from: usize,
     /// The largest storage binding (and buffer) the device allows.
     binding_limit: u64,
     lost: Arc<Mutex<Option<String>>>,
@@ -150,10 +161,31 @@ impl Gpu {
             adapter: format!("{} ({:?})", info.name, info.backend),
             wgpu_adapter: adapter,
             timestamps,
+            prune_from: match info.device_type {
+                wgpu::DeviceType::Cpu => CPU_ADAPTER_PRUNE_FROM,
+                _ => GPU_PRUNE_FROM,
+            },
             binding_limit,
             lost,
             uncaptured,
         })
+    }
+
+    /// `program` as this GPU's kernels evaluate it: without groups where `prune` is off, and
+    /// otherwise with the groups large enough to gain from pruning here. A kernel walks a
+    /// group's tree and reads its members from a table, which costs far more per member
+    /// than the unpruned kernel's straight-line code on a CPU adapter: measured on lavapipe
+    /// (two cores, 160 x 120), grids of 100, 1,000 and 10,000 primitives took 281, 568 and
+    /// 767 ms a frame pruned against 18, 122 and 1,038 ms unpruned (the unpruned pipelines
+    /// took 0.2, 2.1 and 56 s to create, the pruned ones 0.1 to 0.2 s).
+    pub fn kernel_program<'p>(&self, program: &'p Program, prune: bool) -> Cow<'p, Program> {
+        let smallest = program.groups().iter().map(|g| g.members.len()).min();
+        match (prune, smallest) {
+            (_, None) => Cow::Borrowed(program),
+            (false, _) => Cow::Owned(program.without_groups()),
+            (true, Some(n)) if n >= self.prune_from => Cow::Borrowed(program),
+            (true, _) => Cow::Owned(program.with_groups_of_at_least(self.prune_from)),
+        }
     }
 
     /// The wgpu device, to draw around the renderer's frames (a window's own passes).

@@ -159,15 +159,6 @@ pub struct Drawn {
     pub gpu_ms: Option<f64>,
 }
 
-/// `program`, without its groups where `view` asks for no pruning (a renderer prunes the
-/// groups of the Program it is given).
-fn pruned_as<'p>(program: &'p Program, view: &View) -> std::borrow::Cow<'p, Program> {
-    match view.settings.prune {
-        true => std::borrow::Cow::Borrowed(program),
-        false => std::borrow::Cow::Owned(program.without_groups()),
-    }
-}
-
 impl Gpu {
     /// Renders `view` of `program` on this GPU: every pixel's full record.
     pub fn render(&self, program: &Program, view: &View) -> Result<GpuRender, GpuError> {
@@ -185,15 +176,16 @@ impl Gpu {
     }
 
     /// A renderer of `program` for views like `view`: its lighting and method, pruned as its
-    /// settings say.
+    /// settings say where pruning gains on this GPU ([`Gpu::kernel_program`]).
     pub fn renderer_for(&self, program: &Program, view: &View) -> Result<Renderer<'_>, GpuError> {
         view.validate_for(program)?;
-        let program = pruned_as(program, view);
+        let program = self.kernel_program(program, view.settings.prune);
         self.renderer(&program, &view.lighting, view.settings.method)
     }
 
     /// A renderer of `program` with `lighting` and `method`, to render many views; each
-    /// stage is compiled when first used.
+    /// stage is compiled when first used. It prunes every group of `program` (which
+    /// [`Gpu::kernel_program`] chooses for [`Gpu::renderer_for`]).
     pub fn renderer(
         &self,
         program: &Program,
