@@ -382,7 +382,7 @@ fn the_kernel_does_not_grow_with_the_primitives() {
         "{small} bytes for 100, {big} for 1,000"
     );
     assert!(
-        big_table > 9 * small_table,
+        big_table > 8 * small_table,
         "{small_table} against {big_table} numbers"
     );
 }

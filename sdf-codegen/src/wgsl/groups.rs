@@ -69,8 +69,45 @@ pub(crate) fn print(
     let sample = format!("{p}Sample");
     let mut out = String::new();
     let mut data: Vec<f32> = Vec::new();
-    // Forms by their bodies and primitive count (which a counting form adds).
+    // Every used group's members by form (their bodies and primitive count, which a counting
+    // form adds) and constants; then each form printed once, with the constants that are the
+    // same in all its members written in place, so that only the others are read.
     let mut forms: HashMap<(String, String, u32), u32> = HashMap::default();
+    let mut cuts: Vec<(Cut, u32)> = Vec::new();
+    let mut members: Vec<Vec<(u32, Vec<f32>)>> = Vec::new();
+    for (g, group) in program.groups().iter().enumerate() {
+        members.push(Vec::new());
+        if !used[g] {
+            continue;
+        }
+        for member in &group.members {
+            let cut = cut(&member.program, uniforms, table);
+            let key = (cut.full.clone(), cut.distance.clone(), member.primitives);
+            let next = forms.len() as u32;
+            let form = *forms.entry(key).or_insert(next);
+            let constants = cut.constants.clone();
+            if form == next {
+                cuts.push((cut, member.primitives));
+            }
+            members[g].push((form, constants));
+        }
+    }
+    let mut shared: Vec<Vec<Option<u32>>> = cuts
+        .iter()
+        .map(|(cut, _)| cut.constants.iter().map(|c| Some(c.to_bits())).collect())
+        .collect();
+    for (form, constants) in members.iter().flatten() {
+        for (slot, c) in shared[*form as usize].iter_mut().zip(constants) {
+            if *slot != Some(c.to_bits()) {
+                *slot = None;
+            }
+        }
+    }
+    for (n, (cut, primitives)) in cuts.iter().enumerate() {
+        let count = counter.map(|c| (c, *primitives));
+        let cut = cut.with_shared(&shared[n], table);
+        write_form(&mut out, p, &sample, n as u32, &cut, count);
+    }
     let mut calls = Vec::new();
     let mut any = false;
     for (g, group) in program.groups().iter().enumerate() {
@@ -80,22 +117,14 @@ pub(crate) fn print(
         }
         any = true;
         let name = format!("{p}sdf_g{g}");
-        // The members: their forms (printed once) and constants.
+        // The members: their forms and the constants those read.
         let member_base = data.len();
         data.resize(member_base + 2 * group.members.len(), 0.0);
-        for (m, member) in group.members.iter().enumerate() {
-            let cut = cut(&member.program, uniforms, table);
-            let next = forms.len() as u32;
-            let count = counter.map(|c| (c, member.primitives));
-            let form = *forms
-                .entry((cut.full.clone(), cut.distance.clone(), member.primitives))
-                .or_insert_with(|| {
-                    write_form(&mut out, p, &sample, next, &cut, count);
-                    next
-                });
-            data[member_base + 2 * m] = form as f32;
+        for (m, (form, constants)) in members[g].iter().enumerate() {
+            data[member_base + 2 * m] = *form as f32;
             data[member_base + 2 * m + 1] = data.len() as f32;
-            data.extend(&cut.constants);
+            let read = shared[*form as usize].iter().zip(constants);
+            data.extend(read.filter(|(s, _)| s.is_none()).map(|(_, &c)| c));
         }
         let group_forms: Vec<u32> = {
             let mut f: Vec<u32> = (0..group.members.len())
@@ -246,6 +275,42 @@ fn cut(member: &Program, uniforms: Option<&UniformLayout>, table: &str) -> Cut {
         constants,
         full: renumbered(&full),
         distance: renumbered(&distance),
+    }
+}
+
+impl Cut {
+    /// The form with each constant `shared` marks (its bits, the same in every member)
+    /// written in place and the others read from the table in order.
+    fn with_shared(&self, shared: &[Option<u32>], table: &str) -> Cut {
+        let mut next = 0;
+        let mut edits = Vec::new();
+        for (k, s) in shared.iter().enumerate() {
+            let text = match s {
+                Some(bits) => literal(f32::from_bits(*bits)),
+                None => {
+                    next += 1;
+                    format!("{table}(b + {}u)", next - 1)
+                }
+            };
+            edits.push((format!("{table}(b + {k}u)"), text));
+        }
+        // Every read ends in `u)`, so no read's text is a prefix of another's; reads are
+        // renamed to placeholders first, since a new index may be an old one.
+        let rewrite = |body: &str| {
+            let mut body = body.to_string();
+            for (k, (from, _)) in edits.iter().enumerate() {
+                body = body.replace(from, &format!("\u{1}{k}\u{1}"));
+            }
+            for (k, (_, to)) in edits.iter().enumerate() {
+                body = body.replace(&format!("\u{1}{k}\u{1}"), to);
+            }
+            body
+        };
+        Cut {
+            constants: Vec::new(),
+            full: rewrite(&self.full),
+            distance: rewrite(&self.distance),
+        }
     }
 }
 
