@@ -198,7 +198,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 Stats::of_picture(&program, &view, &counted, pruned, &backend)
             }
             (_, Some(render), _) => Stats::of_render(&program, &view, render, &backend),
-            _ => unreachable!("the CPU's figures come from its records"),
+            _ => return Err(Failure::runtime("the figures need the render's records")),
         };
         let stats = Stats {
             wgsl_ms,
