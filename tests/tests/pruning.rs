@@ -344,6 +344,29 @@ fn the_gpu_counts_primitive_evaluations_as_the_mirror_does() {
     }
 }
 
+/// The picture's sums are 64-bit: a frame of more than 2^32 primitive evaluations (a
+/// 1,000-primitive grid unpruned at 640 x 480) sums on the card to what its records add up
+/// to, the carry out of the low word included.
+#[test]
+fn a_counted_picture_sums_past_two_to_the_thirty_two() {
+    let Some(gpu) = sdf_tests::conformance::gpu() else {
+        return;
+    };
+    let scene = scenes::grid(1_000);
+    let program = lower(&scene.shape).expect("lowers").without_groups();
+    let view = view(&scene, 640, 480, Method::default(), lighting_of(0));
+    let mut renderer = gpu
+        .renderer(&program, &view.lighting, view.settings.method)
+        .expect("compiles");
+    let records = renderer.render(&view).expect("renders").render;
+    let want = records.primitive_evaluations.expect("counted");
+    assert!(want > 1 << 32, "the case in question: {want}");
+    let counted = renderer
+        .counted_picture(&view, sdf_march::Picture::Color)
+        .expect("draws");
+    assert_eq!(counted.costs.map(|c| c.primitive_evaluations), Some(want));
+}
+
 /// A CPU adapter's kernels prune only groups of thousands of members, where pruning's frame
 /// catches up with straight-line code there (`Gpu::kernel_program` has the measurements);
 /// `--no-prune` prunes none.
