@@ -19,7 +19,8 @@ const SLOT: u64 = 256;
 pub(super) struct StageKernel {
     pub(super) pipeline: wgpu::ComputePipeline,
     pub(super) frame_layout: wgpu::BindGroupLayout,
-    pub(super) params: Option<SceneGroup>,
+    /// The scene's bind group: its parameters and its table.
+    pub(super) scene: Option<SceneGroup>,
     pub(super) uniforms: Option<UniformLayout>,
     pub(super) target: Option<Target>,
 }
@@ -84,20 +85,20 @@ impl StageKernel {
             layouts[*group as usize] = Some(layout);
         }
         let pipeline = gpu.pipeline("raymarch", source, Some(&layouts))?;
-        let params = match &scene_layout {
+        let scene = match &scene_layout {
             Some((_, layout)) => gpu.scene_group(layout, scene, &[])?,
             None => None,
         };
         Ok(StageKernel {
             pipeline,
             frame_layout,
-            params,
+            scene,
             uniforms,
             target: None,
         })
     }
 
-    /// The pipeline, the parameter group and the resources for a `width` x `height` image
+    /// The pipeline, the scene's group and the resources for a `width` x `height` image
     /// writing `bytes_per_pixel` per pixel, kept while the size stays.
     #[allow(clippy::type_complexity)]
     pub(super) fn target(
@@ -119,7 +120,7 @@ impl StageKernel {
             )?);
         }
         let target = self.target.as_mut().expect("made above");
-        Ok((&self.pipeline, self.params.as_ref(), target))
+        Ok((&self.pipeline, self.scene.as_ref(), target))
     }
 }
 
@@ -291,13 +292,13 @@ pub(super) fn costs_of(bytes: &[u8]) -> (u64, u64) {
     (sum(2), sum(4))
 }
 
-/// A frame ready to encode: the kernel's pipeline and parameter group, the resources of
+/// A frame ready to encode: the kernel's pipeline and scene group, the resources of
 /// the view's size, and what the pass dispatches: the pre-pass where `marching` has it, the
 /// pixels, and the depth picture's second pass, in workgroups of `workgroup`; whether the
 /// picture stage sums the frame's costs.
 pub(super) struct Prepared<'k> {
     pub(super) pipeline: &'k wgpu::ComputePipeline,
-    pub(super) params: Option<&'k SceneGroup>,
+    pub(super) scene: Option<&'k SceneGroup>,
     pub(super) target: &'k mut Target,
     pub(super) marching: Marching,
     pub(super) output: Output,
@@ -318,7 +319,7 @@ pub(super) fn write_params(gpu: &Gpu, kernel: &StageKernel, view: &View) {
             params: Some(buffer),
             ..
         }),
-    ) = (&kernel.uniforms, &kernel.params)
+    ) = (&kernel.uniforms, &kernel.scene)
     {
         gpu.queue
             .write_buffer(buffer, 0, &super::param_bytes(u, &view.params));
@@ -385,7 +386,7 @@ pub(super) fn encode_pass(
         timestamp_writes,
     });
     pass.set_pipeline(frame.pipeline);
-    if let Some(scene) = frame.params {
+    if let Some(scene) = frame.scene {
         pass.set_bind_group(scene.group, &scene.bind, &[]);
     }
     let (w, h) = target.size;

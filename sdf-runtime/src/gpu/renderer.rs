@@ -631,11 +631,11 @@ impl Renderer<'_> {
         };
         let kernel = self.kernel(stage)?;
         write_params(gpu, kernel, view);
-        let (pipeline, params, target) =
+        let (pipeline, scene, target) =
             kernel.target(gpu, view.width, view.height, bytes_per_pixel, band_bytes)?;
         Ok(Prepared {
             pipeline,
-            params,
+            scene,
             target,
             marching,
             output,
