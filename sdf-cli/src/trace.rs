@@ -98,7 +98,11 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let gpu = args.common.gpu()?;
     let (trace, backend, adapter): (Trace, _, String) = match &gpu {
         Some(gpu) => (
-            gpu.trace(&program, &view, ray)?,
+            gpu.trace(
+                &gpu.kernel_program(&program, view.settings.prune),
+                &view,
+                ray,
+            )?,
             "gpu",
             gpu.adapter().to_string(),
         ),

@@ -410,8 +410,8 @@ fn the_kernel_does_not_grow_with_the_primitives() {
     );
 }
 
-/// The trace stage of a scene with a group (which it evaluates unpruned) marches as the CPU
-/// mirror does.
+/// The trace stage prunes a group as the CPU mirror does and marches as it does. (On lavapipe
+/// its workgroup of one invocation read every table as if empty: the kernel runs eight.)
 #[test]
 fn a_traced_ray_through_a_group_matches_the_mirror() {
     let Some(gpu) = sdf_tests::conformance::gpu() else {
@@ -426,6 +426,12 @@ fn a_traced_ray_through_a_group_matches_the_mirror() {
     let program = lower(&scene.shape).expect("lowers");
     assert_eq!(program.groups().len(), 1);
     let view = view(&scene, 32, 24, Method::default(), Lighting::default());
+    let options = sdf_codegen::kernel::KernelOptions {
+        stage: sdf_codegen::kernel::Stage::Trace,
+        ..Default::default()
+    };
+    let kernel = sdf_codegen::kernel::emit_kernel(&program, &options).expect("emits");
+    assert!(kernel.scene.table.is_some(), "the trace stage prunes");
     for (x, y) in [(16, 12), (10, 12), (3, 3)] {
         let cpu = march::trace_pixel::<f32>(&program, &view, x, y).expect("traces");
         let ray = sdf_codegen::kernel::TraceRay::Pixel(x, y);
@@ -436,5 +442,12 @@ fn a_traced_ray_through_a_group_matches_the_mirror() {
             cpu.samples.len(),
             "pixel ({x}, {y})"
         );
+        for (g, c) in gpu_trace.samples.iter().zip(&cpu.samples) {
+            let near = |a: f32, b: f32| (a - b).abs() <= 1e-4 * (1.0 + b.abs());
+            assert!(
+                near(g.t, c.t) && near(g.d, c.d),
+                "pixel ({x}, {y}): {g:?} on the GPU, {c:?} on the CPU"
+            );
+        }
     }
 }

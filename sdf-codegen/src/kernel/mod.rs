@@ -107,8 +107,8 @@ impl PartialEq for Kernel {
     }
 }
 
-/// Where the compute and picture kernels and the sampler read the scene's table: a storage
-/// buffer beside the parameters (the fragment and trace stages do not prune).
+/// Where the compute, picture and trace kernels and the sampler read the scene's table: a
+/// storage buffer beside the parameters (the fragment stage does not prune).
 pub const SCENE_TABLE: TableBinding = TableBinding::Storage {
     group: 1,
     binding: 1,
@@ -116,19 +116,17 @@ pub const SCENE_TABLE: TableBinding = TableBinding::Storage {
 
 /// Prints the raymarch kernel of `program` and validates it with naga.
 pub fn emit_kernel(program: &Program, options: &KernelOptions) -> Result<Kernel, CodegenError> {
-    // The fragment stage (the page, which binds the frame and the parameters only) and the
-    // trace stage (one ray) evaluate the whole Program, unpruned. With the table as a storage
-    // buffer, the trace stage lost its samples after the first and read wrong distances on
-    // lavapipe (as if its runtime-sized arrays had the wrong lengths), a fault not understood
-    // yet; as constants, lavapipe took minutes and gigabytes to compile the table's dynamic
-    // indexing. The compute and picture stages and the sampler prune, and cross-check.
+    // The fragment stage (the page, which binds the frame and the parameters only)
+    // evaluates the whole Program, unpruned: its table would be constants, and lavapipe took
+    // minutes and gigabytes to compile their dynamic indexing. The compute, picture and trace
+    // stages and the sampler prune, and cross-check.
     let unpruned;
     let program = match options.stage {
-        Stage::Fragment | Stage::Trace => {
+        Stage::Fragment => {
             unpruned = program.without_groups();
             &unpruned
         }
-        Stage::Compute | Stage::Picture => program,
+        Stage::Compute | Stage::Picture | Stage::Trace => program,
     };
     let scene = emit_scene(
         program,

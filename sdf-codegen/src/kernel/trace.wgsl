@@ -18,8 +18,14 @@ struct TraceOut {
 @group(0) @binding(1) var<storage, read_write> traced: TraceOut;
 @group(0) @binding(2) var<uniform> ray: TraceRay;
 
-@compute @workgroup_size(1)
-fn main() {
+// Eight invocations, of which the first traces: lavapipe runs a workgroup of one invocation
+// wrongly (a group's walk read as if no member were evaluated), and a workgroup of eight
+// costs nothing for one ray.
+@compute @workgroup_size(8)
+fn main(@builtin(local_invocation_index) lane: u32) {
+    if lane != 0u {
+        return;
+    }
     var ro = ray.origin;
     var rd = ray.dir;
     var start = 0.0;

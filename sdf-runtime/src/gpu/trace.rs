@@ -11,7 +11,8 @@ use super::{Gpu, GpuError, naga_source};
 
 impl Gpu {
     /// One ray's march on this GPU, every sample recorded: pixel (x, y) of `view`, or an
-    /// explicit ray, with the view's settings.
+    /// explicit ray, with the view's settings. It prunes every group of `program`
+    /// ([`Gpu::kernel_program`] chooses them).
     pub fn trace(
         &self,
         program: &Program,
