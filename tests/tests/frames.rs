@@ -193,3 +193,55 @@ fn an_error_of_the_callers_own_wgpu_call_comes_back_as_an_error() {
         .picture(&view, Picture::Color)
         .expect("draws again");
 }
+
+/// A window whose panel alone changed shows the picture on the GPU again without drawing it:
+/// the renderer knows which view its picture buffer holds, and `draw_again` hands that
+/// buffer over as the last frame left it (the same bytes as a fresh picture of the view), and
+/// refuses a view it does not hold.
+#[test]
+fn a_picture_is_shown_again_only_for_the_view_it_holds() {
+    let Some(gpu) = gpu() else { return };
+    let (s, program) = scene(include_str!("../../examples/csg.sdf"));
+    let view = View::of_scene(&s, 40, 30);
+    let mut moved = view.clone();
+    moved.camera.position.x += 0.5;
+    let mut renderer = gpu
+        .renderer(&program, &view.lighting, view.settings.method)
+        .expect("compiles");
+    assert!(!renderer.holds(&view, Picture::Color));
+    let drawn = renderer
+        .draw(&view, Picture::Color, |_, _| Vec::new())
+        .expect("draws");
+    gpu.wait_for(drawn.submission).expect("finishes");
+    assert!(renderer.holds(&view, Picture::Color));
+    assert!(!renderer.holds(&moved, Picture::Color));
+    assert!(!renderer.holds(&view, Picture::Depth));
+    let size = 40 * 30 * 4;
+    use sdf_runtime::wgpu;
+    let readback = gpu.device().create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let again = renderer
+        .draw_again(&view, |encoder, buffer| {
+            encoder.copy_buffer_to_buffer(buffer, 0, &readback, 0, size);
+            Vec::new()
+        })
+        .expect("shows it again");
+    gpu.wait_for(again.submission.clone()).expect("finishes");
+    readback
+        .slice(..)
+        .map_async(wgpu::MapMode::Read, |r| r.expect("maps"));
+    // (Waiting again polls the device, which finishes the mapping.)
+    gpu.wait_for(again.submission).expect("maps");
+    let rgba = readback.slice(..).get_mapped_range().expect("mapped").to_vec();
+    let rgb: Vec<u8> = rgba
+        .chunks_exact(4)
+        .flat_map(|p| [p[0], p[1], p[2]])
+        .collect();
+    let fresh = renderer.picture(&view, Picture::Color).expect("draws");
+    assert_eq!(rgb, fresh.rgb);
+    assert!(renderer.draw_again(&moved, |_, _| Vec::new()).is_err());
+}

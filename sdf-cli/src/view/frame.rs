@@ -101,12 +101,12 @@ impl FrameLoop {
     }
 
     /// Draws `picture` of `view` with `renderer` onto `target` (of the view's size), the
-    /// panel over it; one submission, nothing waited for.
+    /// panel over it; one submission, nothing waited for. With `again`, the picture the
+    /// renderer holds is shown without being drawn anew (the panel alone changed).
     pub fn draw(
         &mut self,
         renderer: &mut Renderer<'static>,
-        view: &View,
-        picture: Picture,
+        (view, picture, again): (&View, Picture, bool),
         target: &wgpu::TextureView,
         panel: PanelPaint,
     ) -> Result<Drawn, GpuError> {
@@ -126,7 +126,7 @@ impl FrameLoop {
         };
         let words = [view.width, view.height, self.srgb as u32, 0];
         queue.write_buffer(&self.uniform, 0, bytemuck::cast_slice(&words));
-        let drawn = renderer.draw(view, picture, |encoder, buffer| {
+        let blit = |encoder: &mut wgpu::CommandEncoder, buffer: &wgpu::Buffer| {
             if self.group.as_ref().is_none_or(|(b, _)| b != buffer) {
                 let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("blit"),
@@ -167,7 +167,11 @@ impl FrameLoop {
             pass.draw(0..3, 0..1);
             self.panel.render(&mut pass, &panel.jobs, &screen);
             uploads
-        })?;
+        };
+        let drawn = match again {
+            true => renderer.draw_again(view, blit)?,
+            false => renderer.draw(view, picture, blit)?,
+        };
         for id in &freed {
             self.panel.free_texture(id);
         }

@@ -64,7 +64,7 @@ pub fn run(gpu: &'static Gpu, mut session: Session, frames: u32) -> Result<(), F
         };
         let (view, picture) = (session.drawn_view(), session.picture());
         let renderer = session.renderer.as_mut().expect("compiled above");
-        Ok(frame_loop.draw(renderer, &view, picture, &target, paint)?)
+        Ok(frame_loop.draw(renderer, (&view, picture, false), &target, paint)?)
     };
     // A warm-up as long as the run, so that the card's clocks are up.
     for pass in 0..2 {

@@ -272,7 +272,12 @@ impl App {
             .renderer
             .as_mut()
             .expect("compiled when opened");
-        let drawn = live.frames.draw(renderer, &view, picture, &target, paint)?;
+        // Where only the panel changed, the picture on the GPU is shown again, not drawn anew
+        // (unless drawing continuously, to count frames).
+        let again = !live.figures.continuous && renderer.holds(&view, picture);
+        let drawn = live
+            .frames
+            .draw(renderer, (&view, picture, again), &target, paint)?;
         live.window.pre_present_notify();
         live.gpu.queue().present(texture);
         // The blit's and the panel's own errors (the renderer's come back from `draw`).

@@ -148,6 +148,8 @@ pub struct Renderer<'g> {
     draws: usize,
     /// The GPU ms of the latest drawn frame whose timestamps have come back.
     last_draw_ms: Option<f64>,
+    /// What the picture stage's output holds: the view and picture it last drew.
+    holds: Option<(View, Picture)>,
 }
 
 /// A frame that [`Renderer::draw`] submitted.
@@ -204,6 +206,7 @@ impl Gpu {
             draw_times: Default::default(),
             draws: 0,
             last_draw_ms: None,
+            holds: None,
         }
         .compiled_for(program, lighting, method))
     }
@@ -231,6 +234,7 @@ impl Gpu {
             draw_times: Default::default(),
             draws: 0,
             last_draw_ms: None,
+            holds: None,
         })
     }
 }
@@ -449,6 +453,7 @@ impl Renderer<'_> {
                 view.width, view.height
             )));
         }
+        self.holds = None;
         let frame = self.prepare(view, output)?;
         let bands = match output {
             Output::Records => frame.target.bands.len(),
@@ -555,9 +560,44 @@ impl Renderer<'_> {
             buffers.push(encoder.finish());
             gpu.queue.submit(buffers)
         })?;
+        self.holds = Some((view.clone(), picture));
         if let Some(t) = timer {
             self.draw_times[ring] = Some(super::Mapping::start(t.readback));
         }
+        Ok(Drawn {
+            submission,
+            gpu_ms: self.last_draw_ms,
+        })
+    }
+
+    /// Whether the picture buffer still holds `picture` of `view`, as the last frame of the
+    /// picture stage drew it (so that a window whose panel alone changed can show it again
+    /// with [`Renderer::draw_again`]).
+    pub fn holds(&self, view: &View, picture: Picture) -> bool {
+        self.holds.as_ref() == Some(&(view.clone(), picture))
+    }
+
+    /// [`Renderer::draw`] without the picture's pass: `also` gets the picture buffer as the
+    /// last frame left it, which must be `view`'s ([`Renderer::holds`]). No GPU time is
+    /// taken: [`Drawn::gpu_ms`] is the latest drawn frame's.
+    pub fn draw_again(
+        &mut self,
+        view: &View,
+        also: impl FnOnce(&mut wgpu::CommandEncoder, &wgpu::Buffer) -> Vec<wgpu::CommandBuffer>,
+    ) -> Result<Drawn, GpuError> {
+        let gpu = self.gpu;
+        let Some((_, picture)) = self.holds.clone().filter(|(v, _)| v == view) else {
+            return Err(GpuError::Runtime(
+                "the picture buffer does not hold this view: draw it first".into(),
+            ));
+        };
+        let frame = self.prepare(view, Output::Picture(picture))?;
+        let submission = gpu.checked(GpuError::Runtime, || {
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            let mut buffers = also(&mut encoder, &frame.target.output);
+            buffers.push(encoder.finish());
+            gpu.queue.submit(buffers)
+        })?;
         Ok(Drawn {
             submission,
             gpu_ms: self.last_draw_ms,
@@ -581,6 +621,7 @@ impl Renderer<'_> {
         count: bool,
     ) -> Result<InFlight, GpuError> {
         let gpu = self.gpu;
+        self.holds = None;
         let mut frame = self.prepare(view, Output::Picture(picture))?;
         frame.count = count;
         let staging = match slot {
@@ -606,7 +647,7 @@ impl Renderer<'_> {
             }
             gpu.queue.submit([encoder.finish()]);
         })?;
-        Ok(InFlight {
+        let in_flight = InFlight {
             index,
             width: view.width,
             height: view.height,
@@ -617,7 +658,9 @@ impl Renderer<'_> {
             },
             times: timer.map(|t| super::Mapping::start(t.readback)),
             start,
-        })
+        };
+        self.holds = Some((view.clone(), picture));
+        Ok(in_flight)
     }
 
     /// Checks `view`, compiles the stage `output` needs if it is the first frame of it, keeps
