@@ -236,7 +236,11 @@ fn a_picture_is_shown_again_only_for_the_view_it_holds() {
         .map_async(wgpu::MapMode::Read, |r| r.expect("maps"));
     // (Waiting again polls the device, which finishes the mapping.)
     gpu.wait_for(again.submission).expect("maps");
-    let rgba = readback.slice(..).get_mapped_range().expect("mapped").to_vec();
+    let rgba = readback
+        .slice(..)
+        .get_mapped_range()
+        .expect("mapped")
+        .to_vec();
     let rgb: Vec<u8> = rgba
         .chunks_exact(4)
         .flat_map(|p| [p[0], p[1], p[2]])
