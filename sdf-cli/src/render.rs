@@ -179,12 +179,13 @@ pub fn run(args: Args) -> Result<(), Failure> {
     write_atomically(&args.output, &png(view.width, view.height, rgb)?)?;
     // The AOVs need one sample a pixel's full records, and so do the figures on the CPU; on
     // the GPU the figures come from one more picture, one sample a pixel, summed there.
-    let cpu_single = (args.aov.is_some() || (stats && renderer.is_none())).then_some(());
-    let single = match (cpu_single, records, renderer.as_mut()) {
-        (None, ..) => None,
-        (Some(()), Some(render), _) if n == 1 => Some(render),
-        (Some(()), _, Some(renderer)) => Some(renderer.render(&view)?.render),
-        (Some(()), _, None) => Some(render_on(None, &program, &view)?.0),
+    let single = match (args.aov.is_some() || (stats && renderer.is_none()), records) {
+        (false, _) => None,
+        (true, Some(render)) if n == 1 => Some(render),
+        (true, _) => Some(match renderer.as_mut() {
+            Some(renderer) => renderer.render(&view)?.render,
+            None => render_on(None, &program, &view)?.0,
+        }),
     };
     if let (Some(path), Some(render)) = (&args.aov, &single) {
         write_atomically(path, &aov_exr(render)?)?;

@@ -167,8 +167,8 @@ pub struct Render<F: Float = f32> {
     /// counts).
     pub prepass_evaluations: u64,
     /// Primitive evaluations of the whole render, the pre-pass's included: every primitive
-    /// formula and every bound test that ran (`None` where they were not counted: the GPU's
-    /// pruned kernel does not count them).
+    /// formula and every bound test that ran (`None` where they were not counted: a GPU
+    /// kernel from WGSL written elsewhere counts none).
     pub primitive_evaluations: Option<u64>,
     /// Whether the field was evaluated pruned (the scene has groups and the settings allow).
     pub pruned: bool,
@@ -185,9 +185,14 @@ impl<F: Float> Render<F> {
             .map(|n| n as f64 / self.pixels.len().max(1) as f64)
     }
 
+    /// Every evaluation of the frame: the pixels' and the pre-pass's.
+    pub fn evaluations(&self) -> u64 {
+        let own: u64 = self.pixels.iter().map(|p| p.evaluations as u64).sum();
+        own + self.prepass_evaluations
+    }
+
     /// Mean evaluations per pixel, the pre-pass's shared out.
     pub fn evaluations_per_pixel(&self) -> f64 {
-        let own: u64 = self.pixels.iter().map(|p| p.evaluations as u64).sum();
-        (own + self.prepass_evaluations) as f64 / self.pixels.len().max(1) as f64
+        self.evaluations() as f64 / self.pixels.len().max(1) as f64
     }
 }

@@ -177,9 +177,10 @@ fn unpruned_renders_count_every_primitive_at_every_evaluation() {
     let mut view = view(&scene, 16, 12, Method::default(), Lighting::default());
     view.settings.prune = false;
     let render = march::render::<f32>(&program, &view).expect("renders");
-    let evaluations: u64 = render.pixels.iter().map(|p| p.evaluations as u64).sum();
-    let all = evaluations + render.prepass_evaluations;
-    assert_eq!(render.primitive_evaluations, Some(all * 41));
+    assert_eq!(
+        render.primitive_evaluations,
+        Some(render.evaluations() * 41)
+    );
 }
 
 /// At least 30 times fewer primitive evaluations than unpruned on the 10,000-primitive grid
@@ -196,8 +197,7 @@ fn pruning_evaluates_thirty_times_fewer_primitives_on_a_big_grid() {
         let program = lower(&scene.shape).expect("lowers");
         let view = view(&scene, 64, 48, Method::default(), Lighting::default());
         let render = march::render::<f32>(&program, &view).expect("renders");
-        let evaluations: u64 = render.pixels.iter().map(|p| p.evaluations as u64).sum();
-        let unpruned = (evaluations + render.prepass_evaluations) * program.primitives();
+        let unpruned = render.evaluations() * program.primitives();
         let counted = render.primitive_evaluations.expect("the CPU counts");
         let ratio = unpruned as f64 / counted as f64;
         eprintln!(
@@ -326,18 +326,19 @@ fn the_gpu_counts_primitive_evaluations_as_the_mirror_does() {
                 cpu.primitive_evaluations.expect("the CPU counts"),
                 records.primitive_evaluations.expect("the GPU counts"),
             );
-            let all = |r: &Render<f32>| {
-                r.pixels.iter().map(|p| p.evaluations as u64).sum::<u64>() + r.prepass_evaluations
-            };
             assert_eq!(got, want, "{what}: primitive evaluations");
-            assert_eq!(all(&records), all(&cpu), "{what}: evaluations");
+            assert_eq!(
+                records.evaluations(),
+                cpu.evaluations(),
+                "{what}: evaluations"
+            );
             let counted = renderer
                 .counted_picture(&view, sdf_march::Picture::Color)
                 .expect("draws");
             let costs = counted.costs.expect("counted");
             assert_eq!(
                 (costs.evaluations, costs.primitive_evaluations),
-                (all(&records), got),
+                (records.evaluations(), got),
                 "{what}: the picture's sums"
             );
         }

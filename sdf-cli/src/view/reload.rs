@@ -112,9 +112,7 @@ fn build(
                 return Ok(None);
             }
             *last_text = Some(text.clone());
-            let (scene, program) =
-                parse(&path.display().to_string(), &text).map_err(|f| f.message)?;
-            (scene, program)
+            parse(&path.display().to_string(), &text).map_err(|f| f.message)?
         }
         Source::Same(pair) => *pair,
     };

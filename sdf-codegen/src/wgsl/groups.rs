@@ -126,14 +126,9 @@ pub(crate) fn print(
             let read = shared[*form as usize].iter().zip(constants);
             data.extend(read.filter(|(s, _)| s.is_none()).map(|(_, &c)| c));
         }
-        let group_forms: Vec<u32> = {
-            let mut f: Vec<u32> = (0..group.members.len())
-                .map(|m| data[member_base + 2 * m] as u32)
-                .collect();
-            f.sort_unstable();
-            f.dedup();
-            f
-        };
+        let mut group_forms: Vec<u32> = members[g].iter().map(|(form, _)| *form).collect();
+        group_forms.sort_unstable();
+        group_forms.dedup();
         let nodes = data.len();
         for node in &group.nodes {
             push_node(&mut data, &node.bound, node.kind);

@@ -283,10 +283,7 @@ impl Program {
     }
     /// The Program with no groups: every evaluator evaluates all of it.
     pub fn without_groups(&self) -> Program {
-        Program {
-            groups: Vec::new(),
-            ..self.clone()
-        }
+        self.with_groups_of_at_least(usize::MAX)
     }
 
     /// The Program keeping only the groups of at least `members` members (the others are

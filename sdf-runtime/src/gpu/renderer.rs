@@ -392,12 +392,7 @@ impl Renderer<'_> {
             timing: frame.timing,
             costs: render.primitive_evaluations.map(|p| FrameCosts {
                 pixels: render.pixels.len() as u64,
-                evaluations: render
-                    .pixels
-                    .iter()
-                    .map(|p| p.evaluations as u64)
-                    .sum::<u64>()
-                    + render.prepass_evaluations,
+                evaluations: render.evaluations(),
                 primitive_evaluations: p,
             }),
         })
@@ -574,7 +569,7 @@ impl Renderer<'_> {
     /// picture stage drew it (so that a window whose panel alone changed can show it again
     /// with [`Renderer::draw_again`]).
     pub fn holds(&self, view: &View, picture: Picture) -> bool {
-        self.holds.as_ref() == Some(&(view.clone(), picture))
+        matches!(&self.holds, Some((v, p)) if v == view && *p == picture)
     }
 
     /// [`Renderer::draw`] without the picture's pass: `also` gets the picture buffer as the
@@ -586,7 +581,7 @@ impl Renderer<'_> {
         also: impl FnOnce(&mut wgpu::CommandEncoder, &wgpu::Buffer) -> Vec<wgpu::CommandBuffer>,
     ) -> Result<Drawn, GpuError> {
         let gpu = self.gpu;
-        let Some((_, picture)) = self.holds.clone().filter(|(v, _)| v == view) else {
+        let Some(picture) = self.holds.as_ref().filter(|(v, _)| v == view).map(|h| h.1) else {
             return Err(GpuError::Runtime(
                 "the picture buffer does not hold this view: draw it first".into(),
             ));
