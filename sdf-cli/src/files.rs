@@ -5,14 +5,21 @@ use std::path::Path;
 
 use crate::Failure;
 
-/// Writes a file through a temporary file and a rename, so no half-written output remains.
 /// Writes a JSON value to `path`, pretty-printed, atomically.
 pub fn write_json(path: &Path, json: &serde_json::Value) -> Result<(), Failure> {
     let text = serde_json::to_string_pretty(json).expect("a JSON value serialises");
     write_atomically(path, text.as_bytes())
 }
 
+/// Writes a file through a temporary file and a rename, so no half-written output remains.
+/// A path that names something other than a file (`/dev/null`, `/dev/stdout`, a pipe) is
+/// written straight to: a rename would put a file in its place.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    let fail =
+        |e: std::io::Error| Failure::runtime(format!("cannot write {}: {e}", path.display()));
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+        return std::fs::write(path, bytes).map_err(fail);
+    }
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
@@ -25,8 +32,6 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
         name.to_string_lossy(),
         std::process::id()
     ));
-    let fail =
-        |e: std::io::Error| Failure::runtime(format!("cannot write {}: {e}", path.display()));
     std::fs::write(&tmp, bytes).map_err(fail)?;
     std::fs::rename(&tmp, path).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);

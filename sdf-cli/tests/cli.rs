@@ -860,6 +860,37 @@ fn the_macro_wgsl_is_what_sdf_emit_prints_for_the_same_text() {
     assert_eq!(embedded.wgsl, String::from_utf8(run.stdout).expect("utf-8"));
 }
 
+/// An output path that is not a file (a pipe here; `/dev/null` or `/dev/stdout` alike) is
+/// written through and stays what it was: a rename would put a file in its place, and
+/// `-o /dev/null` once replaced the system's `/dev/null` with a PNG so.
+#[test]
+fn a_render_to_a_pipe_writes_through_it() {
+    use std::os::unix::fs::FileTypeExt;
+    let pipe = temp("picture.pipe");
+    let _ = std::fs::remove_file(&pipe);
+    let made = Command::new("mkfifo")
+        .arg(&pipe)
+        .status()
+        .expect("mkfifo runs");
+    assert!(made.success());
+    let (send, receive) = std::sync::mpsc::channel();
+    let reader = pipe.clone();
+    std::thread::spawn(move || send.send(std::fs::read(reader)));
+    let out = pipe.to_str().unwrap();
+    ok(&["render", "-o", out, "--width", "16", "--height", "12"]);
+    let bytes = receive
+        .recv_timeout(std::time::Duration::from_secs(30))
+        .expect("the render wrote into the pipe")
+        .expect("the pipe reads");
+    assert!(
+        bytes.starts_with(b"\x89PNG"),
+        "{} bytes, not a PNG",
+        bytes.len()
+    );
+    let kind = std::fs::metadata(&pipe).unwrap().file_type();
+    assert!(kind.is_fifo(), "the pipe was replaced: {kind:?}");
+}
+
 /// A grid of `n` spheres on a floor, as scene text.
 fn grid_scene(n: usize) -> String {
     let mut text = String::from("camera(vec3(0.0, 4.0, -8.0), vec3(0.0, 0.0, 0.0), 1.2);\n");
@@ -872,12 +903,13 @@ fn grid_scene(n: usize) -> String {
 
 fn stats_of(scene: &str, backend: &str, extra: &[&str]) -> serde_json::Value {
     let (file, json) = (temp(&format!("stats-{backend}.sdf")), temp("stats.json"));
+    let png = temp(&format!("stats-{backend}.png"));
     std::fs::write(&file, scene).unwrap();
     let mut args = vec![
         "render",
         file.to_str().unwrap(),
         "-o",
-        "/dev/null",
+        png.to_str().unwrap(),
         "--width",
         "40",
         "--height",
