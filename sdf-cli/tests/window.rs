@@ -444,6 +444,12 @@ fn saves_reload_errors_keep_the_picture_and_parameters_compile_nothing() {
     let second = viewer.capture_until("the edited scene", |rgb| matches(rgb, &expected));
     assert!(!matches(&first, &second));
 
+    // A save that changes a comment alone: the same kernel, whose pipeline the device kept.
+    let before = viewer.pipelines_created();
+    save(&scene, &format!("{edited}// a comment\n"));
+    viewer.wait_for_log("kept a pipeline");
+    assert_eq!(viewer.pipelines_created(), before, "{}", viewer.log());
+
     // A syntax error: the old picture stays, the error shows with its line and caret.
     save(&scene, &edited.replace("sphere(r)", "sphere(r"));
     viewer.wait_for_log("edited.sdf:");
@@ -457,7 +463,7 @@ fn saves_reload_errors_keep_the_picture_and_parameters_compile_nothing() {
 
     // A parameter from the keys: a new picture, no pipeline.
     save(&scene, &edited);
-    viewer.wait_for_count("reloaded: from the save", 2);
+    viewer.wait_for_count("reloaded: from the save", 3);
     let before = viewer.pipelines_created();
     viewer.key("equal");
     viewer.key("equal");

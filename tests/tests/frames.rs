@@ -249,3 +249,29 @@ fn a_picture_is_shown_again_only_for_the_view_it_holds() {
     assert_eq!(rgb, fresh.rgb);
     assert!(renderer.draw_again(&moved, |_, _| Vec::new()).is_err());
 }
+
+#[test]
+fn a_kernel_compiled_before_keeps_its_pipeline() {
+    let Some(gpu) = gpu() else { return };
+    let (s, program) = scene(include_str!("../../examples/blend.sdf"));
+    let view = View::of_scene(&s, 48, 36);
+    let made = |program: &Program, method: Method| {
+        let mut renderer = gpu
+            .renderer(program, &view.lighting, method)
+            .expect("compiles");
+        let mut view = view.clone();
+        view.settings.method = method;
+        let picture = renderer.picture(&view, Picture::Color).expect("draws");
+        (picture.rgb, renderer.pipelines_created())
+    };
+    // A method not drawn before by this test, so that the first renderer compiles anew.
+    let (first, made_first) = made(&program, Method::Relaxed);
+    assert_eq!(made_first, 1);
+    // The same scene and method again: the device has the pipeline, and it draws the same.
+    let (again, made_again) = made(&program, Method::Relaxed);
+    assert_eq!(made_again, 0);
+    assert_eq!(first, again);
+    // Another kernel text (another scene) makes a pipeline of its own.
+    let (_, other) = scene(include_str!("../../examples/csg.sdf"));
+    assert_eq!(made(&other, Method::Relaxed).1, 1);
+}

@@ -9,10 +9,23 @@ use std::time::Instant;
 
 use notify::Watcher;
 use sdf_runtime::dsl::{Program, Scene};
-use sdf_runtime::gpu::{Gpu, Output, Renderer};
+use sdf_runtime::gpu::{Gpu, GpuError, Output, Renderer};
 use sdf_runtime::march::{Lighting, Method, Picture};
 
 use crate::options::{parse, read_scene};
+
+/// The window's renderer of `program`, its picture stage compiled for `picture`.
+pub fn window_renderer(
+    gpu: &'static Gpu,
+    program: &Program,
+    prune: bool,
+    (lighting, method): (Lighting, Method),
+    picture: Picture,
+) -> Result<Renderer<'static>, GpuError> {
+    let mut renderer = gpu.renderer(&gpu.kernel_program(program, prune), &lighting, method)?;
+    renderer.compile(Output::Picture(picture))?;
+    Ok(renderer)
+}
 
 /// What the builder is asked to build.
 pub struct Job {
@@ -116,11 +129,7 @@ fn build(
         }
         Source::Same(pair) => *pair,
     };
-    let mut renderer = gpu
-        .renderer(&gpu.kernel_program(&program, prune), &lighting, method)
-        .map_err(|e| format!("error: {e}"))?;
-    renderer
-        .compile(Output::Picture(Picture::Color))
+    let renderer = window_renderer(gpu, &program, prune, (lighting, method), Picture::Color)
         .map_err(|e| format!("error: {e}"))?;
     Ok(Some(Built {
         scene,

@@ -6,10 +6,10 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use sdf_runtime::dsl::{Camera, Program, Scene};
-use sdf_runtime::gpu::{Gpu, GpuError, Output, Renderer};
+use sdf_runtime::gpu::{Gpu, GpuError, Renderer};
 use sdf_runtime::march::{self, Lighting, Method, Picture, Trace, View};
 
-use super::reload::{Built, Job, Source};
+use super::reload::{Built, Job, Source, window_renderer};
 use crate::Failure;
 use crate::options::Common;
 use crate::render::ViewKind;
@@ -105,13 +105,17 @@ impl Session {
     /// Compiles the first renderer, here and now (the window waits for its first picture).
     pub fn compile(&mut self, gpu: &'static Gpu) -> Result<(), GpuError> {
         let start = Instant::now();
-        let program = gpu.kernel_program(&self.program, self.view.settings.prune);
-        let mut renderer = gpu.renderer(&program, &self.view.lighting, self.method())?;
-        renderer.compile(Output::Picture(self.picture()))?;
         let compiled = (self.view.lighting, self.method());
+        let renderer = window_renderer(
+            gpu,
+            &self.program,
+            self.view.settings.prune,
+            compiled,
+            self.picture(),
+        )?;
         self.log_compiled(&renderer, compiled, start.elapsed().as_secs_f64() * 1e3);
         self.renderer = Some(renderer);
-        self.compiled = (self.view.lighting, self.method());
+        self.compiled = compiled;
         Ok(())
     }
 
@@ -122,11 +126,15 @@ impl Session {
         ms: f64,
     ) {
         self.pipelines_logged = renderer.pipelines_created();
-        eprintln!(
-            "sdf view: created a pipeline: the picture kernel, {} method, {:?} shading ({ms:.0} ms)",
+        let kernel = format!(
+            "the picture kernel, {} method, {:?} shading ({ms:.0} ms)",
             method.name(),
             lighting.shading,
         );
+        match renderer.pipelines_created() {
+            0 => eprintln!("sdf view: kept a pipeline: {kernel}"),
+            _ => eprintln!("sdf view: created a pipeline: {kernel}"),
+        }
     }
 
     /// Logs any pipeline the renderer created while drawing (none should be).

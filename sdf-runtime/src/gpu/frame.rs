@@ -64,38 +64,32 @@ const DEPTH_SLOT: usize = 1;
 const FIRST_BAND_SLOT: usize = 2;
 
 impl StageKernel {
+    /// The kernel whose text is `text` (`source` as wgpu takes it), with its pipeline made
+    /// or kept by the device ([`Gpu::kernel_pipeline`]), and whether it was made now.
     pub(super) fn new(
         gpu: &Gpu,
+        text: &str,
         source: wgpu::ShaderSource<'_>,
         uniforms: Option<UniformLayout>,
         table: Option<&SceneTable>,
-    ) -> Result<StageKernel, GpuError> {
-        let frame_layout = gpu.frame_layout()?;
+    ) -> Result<(StageKernel, bool), GpuError> {
         let scene = SceneBindings {
             uniforms: uniforms.as_ref(),
             table,
         };
-        let scene_layout = match scene.group() {
-            Some(group) => Some((group, gpu.scene_layout(scene)?)),
-            None => None,
-        };
-        let mut layouts: Vec<Option<&wgpu::BindGroupLayout>> = vec![Some(&frame_layout)];
-        if let Some((group, layout)) = &scene_layout {
-            layouts.resize(*group as usize + 1, None);
-            layouts[*group as usize] = Some(layout);
-        }
-        let pipeline = gpu.pipeline("raymarch", source, Some(&layouts))?;
-        let scene = match &scene_layout {
+        let (kernel, made) = gpu.kernel_pipeline(text, source, scene)?;
+        let scene = match &kernel.scene_layout {
             Some((_, layout)) => gpu.scene_group(layout, scene, &[])?,
             None => None,
         };
-        Ok(StageKernel {
-            pipeline,
-            frame_layout,
+        let stage = StageKernel {
+            pipeline: kernel.pipeline,
+            frame_layout: kernel.frame_layout,
             scene,
             uniforms,
             target: None,
-        })
+        };
+        Ok((stage, made))
     }
 
     /// The pipeline, the scene's group and the resources for a `width` x `height` image

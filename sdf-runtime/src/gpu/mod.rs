@@ -6,6 +6,7 @@
 //! `WGPU_ADAPTER_NAME` and `WGPU_BACKEND`), and named in [`Gpu::adapter`].
 
 mod frame;
+mod pipelines;
 mod renderer;
 mod sampler;
 mod scene;
@@ -85,6 +86,8 @@ pub struct Gpu {
     /// The first error of a call outside the error scopes (the caller's own use of
     /// [`Gpu::device`], e.g. a window's passes), reported by the next call.
     uncaptured: Arc<Mutex<Option<String>>>,
+    /// The latest raymarch pipelines, by their kernel's text.
+    pipelines: Mutex<pipelines::Pipelines>,
 }
 
 impl Gpu {
@@ -168,6 +171,7 @@ impl Gpu {
             binding_limit,
             lost,
             uncaptured,
+            pipelines: Default::default(),
         })
     }
 

@@ -141,7 +141,7 @@ pub struct Renderer<'g> {
     band_bytes: u64,
     /// The threads of one workgroup, as the kernel declares them.
     workgroup: [u32; 2],
-    /// The pipelines this renderer has created.
+    /// The pipelines this renderer has created (not those the device kept from before).
     pipelines: usize,
     /// The timestamps of the last frames [`Renderer::draw`] drew, being read back.
     draw_times: [Option<super::Mapping>; IN_FLIGHT],
@@ -220,8 +220,8 @@ impl Gpu {
         source: &str,
         uniforms: Option<UniformLayout>,
     ) -> Result<Renderer<'_>, GpuError> {
-        let source = wgpu::ShaderSource::Wgsl(source.into());
-        let kernel = StageKernel::new(self, source, uniforms, None)?;
+        let wgsl = wgpu::ShaderSource::Wgsl(source.into());
+        let (kernel, made) = StageKernel::new(self, source, wgsl, uniforms, None)?;
         Ok(Renderer {
             gpu: self,
             generated: false,
@@ -230,7 +230,7 @@ impl Gpu {
             picture: None,
             band_bytes: BAND_BYTES,
             workgroup: WORKGROUP,
-            pipelines: 1,
+            pipelines: made as usize,
             draw_times: Default::default(),
             draws: 0,
             last_draw_ms: None,
@@ -502,8 +502,9 @@ impl Renderer<'_> {
         self.kernel(stage).map(|_| ())
     }
 
-    /// How many pipelines this renderer has created so far: a window logs each one, so that
-    /// a parameter change can be seen to create none.
+    /// How many pipelines this renderer has created so far (a kernel whose text the device
+    /// compiled before creates none): a window logs each one, so that a parameter change can
+    /// be seen to create none.
     pub fn pipelines_created(&self) -> usize {
         self.pipelines
     }
@@ -723,13 +724,15 @@ impl Renderer<'_> {
                     stage,
                 },
             )?;
-            *slot = Some(StageKernel::new(
+            let (stage_kernel, made) = StageKernel::new(
                 self.gpu,
+                &kernel.source,
                 naga_source(kernel.module),
                 kernel.scene.uniforms,
                 kernel.scene.table.as_ref(),
-            )?);
-            self.pipelines += 1;
+            )?;
+            *slot = Some(stage_kernel);
+            self.pipelines += made as usize;
         }
         Ok(slot.as_mut().expect("compiled above"))
     }

@@ -1,0 +1,73 @@
+//! The raymarch pipelines a device has made, kept by their kernel's text: a renderer of a
+//! kernel made before (a window's save that changed the text but not the scene, a method
+//! switched back) gets its pipeline instead of compiling the kernel again, which on lavapipe
+//! costs more than a frame.
+
+use std::collections::VecDeque;
+
+use super::scene::SceneBindings;
+use super::{Gpu, GpuError};
+
+/// The pipelines kept, newest last; the oldest goes when another is made.
+const KEPT: usize = 8;
+
+/// A raymarch kernel's pipeline and the layouts its bind groups are made with.
+#[derive(Clone)]
+pub(super) struct KernelPipeline {
+    pub(super) pipeline: wgpu::ComputePipeline,
+    pub(super) frame_layout: wgpu::BindGroupLayout,
+    /// The scene's group and its layout, where the scene binds anything.
+    pub(super) scene_layout: Option<(u32, wgpu::BindGroupLayout)>,
+}
+
+/// The latest pipelines by kernel text.
+#[derive(Default)]
+pub(super) struct Pipelines(VecDeque<(String, KernelPipeline)>);
+
+impl Gpu {
+    /// The pipeline of the kernel whose text is `text` (`source`, the same kernel as wgpu
+    /// takes it, is compiled only where none is kept), and whether it was made now. The text
+    /// decides the bindings too, so `scene` is what it binds.
+    pub(super) fn kernel_pipeline(
+        &self,
+        text: &str,
+        source: wgpu::ShaderSource<'_>,
+        scene: SceneBindings<'_>,
+    ) -> Result<(KernelPipeline, bool), GpuError> {
+        if let Some(kept) = self.kept_pipeline(text) {
+            return Ok((kept, false));
+        }
+        let frame_layout = self.frame_layout()?;
+        let scene_layout = match scene.group() {
+            Some(group) => Some((group, self.scene_layout(scene)?)),
+            None => None,
+        };
+        let mut layouts: Vec<Option<&wgpu::BindGroupLayout>> = vec![Some(&frame_layout)];
+        if let Some((group, layout)) = &scene_layout {
+            layouts.resize(*group as usize + 1, None);
+            layouts[*group as usize] = Some(layout);
+        }
+        let pipeline = self.pipeline("raymarch", source, Some(&layouts))?;
+        let made = KernelPipeline {
+            pipeline,
+            frame_layout,
+            scene_layout,
+        };
+        if let Ok(mut kept) = self.pipelines.lock() {
+            if kept.0.len() == KEPT {
+                kept.0.pop_front();
+            }
+            kept.0.push_back((text.to_string(), made.clone()));
+        }
+        Ok((made, true))
+    }
+
+    fn kept_pipeline(&self, text: &str) -> Option<KernelPipeline> {
+        let mut kept = self.pipelines.lock().ok()?;
+        let at = kept.0.iter().position(|(t, _)| t == text)?;
+        let entry = kept.0.remove(at)?;
+        let pipeline = entry.1.clone();
+        kept.0.push_back(entry);
+        Some(pipeline)
+    }
+}
