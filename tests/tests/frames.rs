@@ -271,6 +271,18 @@ fn a_kernel_compiled_before_keeps_its_pipeline() {
     let (again, made_again) = made(&program, Method::Relaxed);
     assert_eq!(made_again, 0);
     assert_eq!(first, again);
+    // Another default of the parameter changes only the kernel's comments (the value is the
+    // uniform's): the pipeline is kept, and the picture is the new scene's.
+    let source = include_str!("../../examples/blend.sdf");
+    let wider = source.replace("param(0.8)", "param(0.9)");
+    assert_ne!(wider, source);
+    let (_, wider) = scene(&wider);
+    let (bigger, made_bigger) = made(&wider, Method::Relaxed);
+    assert_eq!(made_bigger, 0);
+    assert!(
+        differing(&first, &bigger, 8) > 20,
+        "the larger sphere shows"
+    );
     // Another kernel text (another scene) makes a pipeline of its own.
     let (_, other) = scene(include_str!("../../examples/csg.sdf"));
     assert_eq!(made(&other, Method::Relaxed).1, 1);

@@ -1,7 +1,8 @@
 //! The raymarch pipelines a device has made, kept by their kernel's text: a renderer of a
-//! kernel made before (a window's save that changed the text but not the scene, a method
-//! switched back) gets its pipeline instead of compiling the kernel again, which on lavapipe
-//! costs more than a frame.
+//! kernel made before (a window's save that changed the text but not the scene, or only a
+//! parameter's default, which the kernel reads from its uniform; a method switched back)
+//! gets its pipeline instead of compiling the kernel again, which on lavapipe costs more
+//! than a frame.
 
 use std::collections::VecDeque;
 
@@ -34,7 +35,8 @@ impl Gpu {
         source: wgpu::ShaderSource<'_>,
         scene: SceneBindings<'_>,
     ) -> Result<(KernelPipeline, bool), GpuError> {
-        if let Some(kept) = self.kept_pipeline(text) {
+        let code = code_of(text);
+        if let Some(kept) = self.kept_pipeline(&code) {
             return Ok((kept, false));
         }
         let frame_layout = self.frame_layout()?;
@@ -57,17 +59,25 @@ impl Gpu {
             if kept.0.len() == KEPT {
                 kept.0.pop_front();
             }
-            kept.0.push_back((text.to_string(), made.clone()));
+            kept.0.push_back((code, made.clone()));
         }
         Ok((made, true))
     }
 
-    fn kept_pipeline(&self, text: &str) -> Option<KernelPipeline> {
+    fn kept_pipeline(&self, code: &str) -> Option<KernelPipeline> {
         let mut kept = self.pipelines.lock().ok()?;
-        let at = kept.0.iter().position(|(t, _)| t == text)?;
+        let at = kept.0.iter().position(|(c, _)| c == code)?;
         let entry = kept.0.remove(at)?;
         let pipeline = entry.1.clone();
         kept.0.push_back(entry);
         Some(pipeline)
     }
+}
+
+/// What decides a kernel: its text without the lines that are comments alone (they name,
+/// among other things, the parameters' defaults and ranges, which the kernel reads from its
+/// uniform).
+fn code_of(text: &str) -> String {
+    let code = text.lines().filter(|l| !l.trim_start().starts_with("//"));
+    code.collect::<Vec<_>>().join("\n")
 }
