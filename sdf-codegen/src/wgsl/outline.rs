@@ -110,12 +110,9 @@ fn canonical(program: &Program, cone: &[Id]) -> (Vec<Canon>, Vec<Id>, Vec<Occurr
             .map(|(pos, a)| (pos as u8, a))
             .collect();
         // Commutative operands in a fixed order (internal values by position, leaves first),
-        // so that instances built with their operands either way round compare equal.
-        if let Inst::Binary(
-            Binary::Add | Binary::Mul | Binary::Min | Binary::Max | Binary::Dot,
-            ..,
-        ) = inst
-        {
+        // so that instances built with their operands either way round compare equal (not
+        // `min` and `max`, whose first operand wins ties).
+        if let Inst::Binary(Binary::Add | Binary::Mul | Binary::Dot, ..) = inst {
             let key = |a: &(u8, Id)| match index.get(&a.1) {
                 Some(&i) => (2, i, 0),
                 None if matches!(program.inst(a.1), Inst::Point) => (0, 0, 0),

@@ -85,13 +85,15 @@ macro_rules! real_lane {
             fn div(self, o: $t) -> $t {
                 self / o
             }
+            // The first operand on ties, zeros of either sign included (as the dual
+            // numbers and the WGSL gradient choose), and the other where one is NaN.
             #[inline]
             fn min(self, o: $t) -> $t {
-                $t::min(self, o)
+                if o < self || self.is_nan() { o } else { self }
             }
             #[inline]
             fn max(self, o: $t) -> $t {
-                $t::max(self, o)
+                if o > self || self.is_nan() { o } else { self }
             }
             #[inline]
             fn neg(self) -> $t {
@@ -170,3 +172,22 @@ macro_rules! real_lane {
 
 real_lane!(f32, std::f32::consts::TAU);
 real_lane!(f64, std::f64::consts::TAU);
+
+#[cfg(test)]
+mod tests {
+    use super::Lane;
+
+    /// The first operand on ties, zeros of either sign included; the other where one is NaN.
+    #[test]
+    fn min_and_max_return_the_first_operand_on_ties() {
+        let bits = |v: f32| v.to_bits();
+        assert_eq!(bits(Lane::min(-0.0f32, 0.0)), bits(-0.0));
+        assert_eq!(bits(Lane::min(0.0f32, -0.0)), bits(0.0));
+        assert_eq!(bits(Lane::max(-0.0f32, 0.0)), bits(-0.0));
+        assert_eq!(bits(Lane::max(0.0f32, -0.0)), bits(0.0));
+        assert_eq!(Lane::min(2.0f64, 1.0), 1.0);
+        assert_eq!(Lane::max(2.0f64, 1.0), 2.0);
+        assert_eq!(Lane::min(f32::NAN, 1.0), 1.0);
+        assert_eq!(Lane::max(1.0f32, f32::NAN), 1.0);
+    }
+}

@@ -399,4 +399,20 @@ mod tests {
             }
         }
     }
+
+    /// `min` and `max` keep their operands in the order written (the first wins ties, so a
+    /// union's chain keeps its earlier member), while `+` is put in a canonical order.
+    #[test]
+    fn min_and_max_keep_their_operands_in_order() {
+        let mut b = Builder::default();
+        let p = b.push(Inst::Point).expect("a point");
+        let x = b.push(Inst::Extract(p, 0)).expect("x");
+        let y = b.push(Inst::Extract(p, 1)).expect("y");
+        for op in [Binary::Min, Binary::Max] {
+            let id = b.push(Inst::Binary(op, y, x)).expect("well typed");
+            assert_eq!(b.insts[id.index()], Inst::Binary(op, y, x), "{op:?}");
+        }
+        let sum = b.push(Inst::Binary(Binary::Add, y, x)).expect("well typed");
+        assert_eq!(b.insts[sum.index()], Inst::Binary(Binary::Add, x, y));
+    }
 }

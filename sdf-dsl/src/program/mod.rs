@@ -110,11 +110,11 @@ pub enum Binary {
 }
 
 impl Binary {
+    /// Whether the operands may be swapped. Not `Min` and `Max`: on a tie they return their
+    /// first operand, whose derivative (and sign of zero) may differ from the second's, and
+    /// a union's chain keeps the earlier member on ties, as its pruned evaluation does.
     fn commutes(self) -> bool {
-        matches!(
-            self,
-            Binary::Add | Binary::Mul | Binary::Min | Binary::Max | Binary::Dot
-        )
+        matches!(self, Binary::Add | Binary::Mul | Binary::Dot)
     }
 }
 
