@@ -122,6 +122,37 @@ pub fn molecule(n: usize, seed: u64) -> sdf_dsl::Scene {
     }
 }
 
+/// A slab drilled with `n` holes on a grid (coloured spheres and boxes alternating), as a
+/// chain of subtractions: `slab - h1 - h2 ...`, as a loop in Rust builds it.
+pub fn perforated(n: usize) -> sdf_dsl::Scene {
+    use sdf_dsl::prelude::*;
+    let side = (n as f64).sqrt().ceil() as usize;
+    let half = (side.max(1) - 1) as f32 / 2.0;
+    let hole = |i: usize| {
+        let (x, z) = ((i % side) as f32 - half, (i / side) as f32 - half);
+        let shape = if i.is_multiple_of(2) {
+            sphere(0.35)
+        } else {
+            box3(vec3(0.25, 0.6, 0.25))
+        };
+        let shade = (i % 5) as f32 / 5.0;
+        shape
+            .color(vec3(0.9, shade, 0.3))
+            .translate(vec3(x, 0.3, z))
+    };
+    let slab = box3(vec3(half + 1.0, 0.3, half + 1.0)).color(vec3(0.7, 0.7, 0.8));
+    let shape = (0..n).map(hole).fold(slab, |acc, h| acc - h);
+    sdf_dsl::Scene {
+        shape,
+        camera: Some(Camera {
+            position: glam::Vec3::new(0.0, half * 1.4 + 2.0, -(half * 1.2 + 2.0)),
+            look_at: glam::Vec3::ZERO,
+            zoom: 1.2,
+        }),
+        light: None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     #[test]

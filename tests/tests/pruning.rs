@@ -1,7 +1,8 @@
 //! Pruning changes no bit: pruned and unpruned renders of the CPU mirror (f32 and f64) are
 //! identical in t, steps, outcome, normal, colour and evaluations, over scenes that put every
-//! primitive and operation inside the members of unions and smooth-union chains, for every
-//! method and lighting; and pruning evaluates far fewer primitives where it should.
+//! primitive and operation inside the members of unions, smooth-union chains and chains of
+//! subtractions, for every method and lighting; and pruning evaluates far fewer primitives
+//! where it should.
 
 use sdf_dsl::prelude::*;
 use sdf_march::{
@@ -97,9 +98,12 @@ fn every_primitive_and_operation_in_groups_renders_the_same_bits() {
     for (i, case) in catalogue::all().enumerate() {
         let scene = sdf_dsl::parse_scene(case.source).expect("parses");
         let members = copies(&scene.shape);
+        let slab = box3(vec3(4.0, 0.5, 4.0)).color(vec3(0.3, 0.6, 0.9));
+        let drilled = members.iter().fold(slab, |acc, m| acc - m.clone());
         for (kind, shape) in [
             ("union", union_all(members.clone())),
             ("smooth union", smooth_union_all(0.4, members)),
+            ("subtraction chain", drilled),
         ] {
             // Every other case under a transform, so that the group's point is computed.
             let shape = match i % 2 {
@@ -124,10 +128,10 @@ fn every_primitive_and_operation_in_groups_renders_the_same_bits() {
             }
         }
     }
-    // Every case forms both groups, except those whose copies fold into one another.
+    // Every case forms the three groups, except those whose copies fold into one another.
     let cases = catalogue::all().count();
     assert!(
-        grouped >= 2 * cases - 4,
+        grouped >= 3 * cases - 6,
         "{grouped} groups of {cases} cases"
     );
 }
@@ -209,6 +213,76 @@ fn pruning_evaluates_thirty_times_fewer_primitives_on_a_big_grid() {
     }
 }
 
+/// A chain of subtractions (a slab drilled with holes, `slab - h1 - h2 ...`)
+/// is lowered as the subtraction of one union, which prunes: its distance and colour are the
+/// chain's bit for bit (folded here from each operand's own Program), pruned and unpruned
+/// renders are the same, and far fewer primitives are evaluated.
+#[test]
+fn a_chain_of_subtractions_prunes_and_is_the_chain_bit_for_bit() {
+    use sdf_dsl::eval::{Tape, Wanted};
+    let n = 64;
+    let scene = scenes::perforated(n);
+    let program = lower(&scene.shape).expect("lowers");
+    assert_eq!(program.groups().len(), 1, "the holes are one group");
+    // The holes and the slab, negated (a member without a bound).
+    assert_eq!(program.groups()[0].members.len(), n + 1);
+
+    // The chain's operands, each lowered on its own.
+    let mut holes = Vec::new();
+    let mut link = &scene.shape;
+    while let ShapeOp::Subtract = link.op() {
+        holes.push(&link.children()[1]);
+        link = &link.children()[0];
+    }
+    holes.reverse();
+    assert_eq!(holes.len(), n);
+    let tape = |shape: &Shape| Tape::new(&lower(shape).expect("lowers"), Wanted::DistanceAndColor);
+    let (slab, holes): (Tape, Vec<Tape>) = (tape(link), holes.into_iter().map(tape).collect());
+    let whole = Tape::new(&program, Wanted::DistanceAndColor);
+    let unpruned = Tape::unpruned(&program, Wanted::DistanceAndColor);
+    let mut rng = sdf_tests::rng::Rng::new(5);
+    let reach = glam::DVec3::new(5.5, 1.0, 5.5);
+    for _ in 0..2_000 {
+        let p = rng.in_box(-reach, reach).as_vec3();
+        let (mut d, mut c) = slab.evaluator::<f32>().distance_color(p);
+        for hole in &holes {
+            let (h, hc) = hole.evaluator::<f32>().distance_color(p);
+            if d < -h {
+                c = hc;
+            }
+            d = d.max(-h);
+        }
+        let bits = |(d, c): (f32, glam::Vec3)| (d.to_bits(), c.to_array().map(f32::to_bits));
+        for (name, tape) in [("pruned", &whole), ("unpruned", &unpruned)] {
+            let got = tape.evaluator::<f32>().distance_color(p);
+            assert_eq!(
+                bits(got),
+                bits((d, c)),
+                "{name} at {p}: {got:?} against {d} {c}"
+            );
+        }
+    }
+
+    for method in [Method::Sphere, Method::default()] {
+        same_bits::<f32>(
+            "perforated",
+            &program,
+            &view(&scene, 24, 18, method, lighting_of(0)),
+        );
+    }
+    let render = march::render::<f32>(
+        &program,
+        &view(&scene, 48, 36, Method::default(), lighting_of(0)),
+    )
+    .expect("renders");
+    let unpruned = render.evaluations() * program.primitives();
+    let counted = render.primitive_evaluations.expect("the CPU counts");
+    let ratio = unpruned as f64 / counted as f64;
+    // It measured 7.5x here, and 68.5x with 1,024 holes.
+    eprintln!("perforated slab of {n} holes: {ratio:.1}x fewer primitive evaluations");
+    assert!(ratio >= 6.0, "only {ratio:.1}x fewer");
+}
+
 /// A union of white members moved by (1, 1, 1): its colour folds to the white constant, which
 /// the translation made before the group's point; the group must still run after its point.
 #[test]
@@ -233,7 +307,7 @@ fn a_group_whose_colour_folds_to_an_earlier_value_runs_after_its_point() {
 }
 
 /// The GPU runs the same pruning: its renders of big scenes (a 1,000-primitive grid, a
-/// 150-atom molecule) and of every eighth case inside a group cross-check against the f64
+/// 150-atom molecule, a slab drilled by a chain of 100 subtractions) and of every eighth case inside a group cross-check against the f64
 /// mirror with nothing unexplained, and say they were pruned. (The kernels prune every
 /// group here, though lavapipe's own choice would prune none this small:
 /// `Gpu::kernel_program`.)
@@ -254,6 +328,11 @@ fn pruned_kernels_cross_check_with_nothing_unexplained() {
             "molecule".to_string(),
             scenes::molecule(150, 11),
             Method::ALL.to_vec(),
+        ),
+        (
+            "perforated".to_string(),
+            scenes::perforated(100),
+            vec![Method::default()],
         ),
     ];
     for (i, case) in catalogue::all().enumerate().filter(|(i, _)| i % 8 == 0) {

@@ -4,7 +4,8 @@
 
 use rustc_hash::FxHashMap as HashMap;
 
-use super::super::group::{Bound, Combine, Group, MIN_MEMBERS, Member};
+pub(super) use super::super::group::MIN_MEMBERS;
+use super::super::group::{Bound, Combine, Group, Member};
 use super::super::{Id, Outputs, Program};
 use super::Lowered;
 

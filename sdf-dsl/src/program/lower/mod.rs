@@ -104,6 +104,8 @@ struct Lowered {
 enum Task<'s> {
     Enter(&'s Shape, Id),
     Exit(&'s Shape, Id),
+    /// The end of a chain of subtractions ([`subtraction_chain`]) of this many operands.
+    ExitChain(&'s Shape, Id, usize),
 }
 
 struct Lowerer<'c> {
@@ -304,6 +306,11 @@ impl<'c> Lowerer<'c> {
                         self.finish(s, p, l, &mut values);
                         continue;
                     }
+                    if let Some(operands) = subtraction_chain(s) {
+                        tasks.push(Task::ExitChain(s, p, operands.len()));
+                        tasks.extend(operands.into_iter().rev().map(|o| Task::Enter(o, p)));
+                        continue;
+                    }
                     let points = self.child_points(s, p)?;
                     self.check(s.span())?;
                     tasks.push(Task::Exit(s, p));
@@ -314,6 +321,13 @@ impl<'c> Lowerer<'c> {
                 Task::Exit(s, p) => {
                     let first = values.len() - s.children().len();
                     let l = self.combine(s, p, &values[first..])?;
+                    values.truncate(first);
+                    self.check(s.span())?;
+                    self.finish(s, p, l, &mut values);
+                }
+                Task::ExitChain(s, p, n) => {
+                    let first = values.len() - n;
+                    let l = self.subtract_all(p, &values[first..]);
                     values.truncate(first);
                     self.check(s.span())?;
                     self.finish(s, p, l, &mut values);
@@ -343,6 +357,25 @@ impl<'c> Lowerer<'c> {
             ),
         )
     }
+}
+
+/// The operands of a left-fold chain of subtractions ending at `s`,
+/// `((a - b1) - b2) ... - bn`: `a`, then each `bi` in order; `None` where the chain is shorter
+/// than a group's members or `s` is no subtraction. A link used elsewhere too ends the chain
+/// (it is lowered once, as itself).
+fn subtraction_chain(s: &Shape) -> Option<Vec<&Shape>> {
+    let is_link = |x: &Shape| matches!(x.op(), ShapeOp::Subtract) && x.children().len() == 2;
+    let mut subtracted = Vec::new();
+    let mut x = s;
+    while is_link(x) && (std::ptr::eq(x, s) || !x.is_shared()) {
+        subtracted.push(&x.children()[1]);
+        x = &x.children()[0];
+    }
+    (subtracted.len() >= groups::MIN_MEMBERS).then(|| {
+        std::iter::once(x)
+            .chain(subtracted.into_iter().rev())
+            .collect()
+    })
 }
 
 fn is_identifier(name: &str) -> bool {

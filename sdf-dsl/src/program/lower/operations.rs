@@ -125,6 +125,61 @@ impl<'c> Lowerer<'c> {
         }
     }
 
+    /// A chain of subtractions `((a - b1) - b2) ... - bn` (`kids`: `a`, then each `bi`),
+    /// lowered as `-union(-a, b1, ..., bn)`: the same maximum of `a` and every `-bi`, bit for
+    /// bit (negation is exact), and the same colour (the first operand to reach it: the chain
+    /// takes `bi`'s where `-bi` exceeds all before it, the union the earliest nearest), but as
+    /// a union that evaluators prune. `-a` is a member without a bound, evaluated first, so
+    /// that every `bi` whose bound lies above `-a` is skipped (outside a drilled slab, all of
+    /// them). Where `a` may hold a group of its own (one that a member's cut would swallow),
+    /// it stays outside: `a - union(b1, ..., bn)`.
+    pub(super) fn subtract_all(&mut self, p: Id, kids: &[Lowered]) -> Lowered {
+        let cx = self.cx;
+        let a = &kids[0];
+        let inside = (a.info.primitives as usize) < super::groups::MIN_MEMBERS;
+        let mut members = kids[usize::from(!inside)..].to_vec();
+        if inside {
+            let unbounded = ShapeInfo {
+                aabb: None,
+                ..a.info.clone()
+            };
+            members[0] = Lowered {
+                dist: (-cx.e(a.dist)).id,
+                color: a.color,
+                info: unbounded,
+            };
+        }
+        let (mut dist, mut color) = (cx.e(members[0].dist), cx.e(members[0].color));
+        for m in &members[1..] {
+            let (d, c) = (cx.e(m.dist), cx.e(m.color));
+            color = cx.select(d.lt(dist), c, color);
+            dist = dist.min(d);
+        }
+        let union = Lowered {
+            dist: dist.id,
+            color: color.id,
+            // Read by nothing: a group's bounds are its members'.
+            info: a.info.clone(),
+        };
+        self.groups.union(p, &members, &union);
+        let infos: Vec<ShapeInfo> = kids.iter().map(|k| k.info.clone()).collect();
+        let mut info = ShapeInfo::combine(&infos, Exactness::Bound, a.info.aabb);
+        info.growth = a.info.growth;
+        let (dist, color) = match inside {
+            true => (-dist, color),
+            false => {
+                let nb = -dist;
+                let color = cx.select(cx.e(a.dist).lt(nb), color, cx.e(a.color));
+                (cx.e(a.dist).max(nb), color)
+            }
+        };
+        Lowered {
+            dist: dist.id,
+            color: color.id,
+            info,
+        }
+    }
+
     /// Combines the lowered children of a non-leaf shape.
     pub(super) fn combine(
         &mut self,
