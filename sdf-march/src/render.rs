@@ -12,11 +12,15 @@ use super::{
 use sdf_dsl::eval::{Dual, Evaluator, Tape, Wanted};
 use sdf_dsl::program::Program;
 
-/// The tapes a render evaluates: the distance alone (marching, normals, shadows) and the
-/// distance with the colour (once per hit).
+/// The tapes a render evaluates: the distance alone (marching, normals, shadows), the
+/// distance with the colour (once per hit), and the distance for its gradient (normals by
+/// forward differentiation).
 pub struct Tapes {
     distance: Tape,
     colored: Tape,
+    /// Unpruned, as the kernel's `sdf_grad` is (its pruning is not built), so that the
+    /// mirror evaluates and counts what the GPU does; pruned or not, its bits are the same.
+    gradient: Tape,
 }
 
 impl Tapes {
@@ -26,6 +30,7 @@ impl Tapes {
         Tapes {
             distance: tape(program, Wanted::Distance),
             colored: tape(program, Wanted::DistanceAndColor),
+            gradient: Tape::unpruned(program, Wanted::Distance),
         }
     }
 
@@ -38,7 +43,7 @@ impl Tapes {
         Field {
             distance: self.distance.evaluator_with(params),
             colored: self.colored.evaluator_with(params),
-            gradient: self.distance.evaluator_with(params),
+            gradient: self.gradient.evaluator_with(params),
             evaluations: 0,
         }
     }

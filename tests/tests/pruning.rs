@@ -372,26 +372,44 @@ fn pruned_kernels_cross_check_with_nothing_unexplained() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// The GPU counts what its kernel runs: its primitive evaluations are the CPU mirror's, pruned
-/// or not, to the unit (its bound tests run in f32 where the mirror's run in f64, so a bound
-/// within rounding of the running value could tip one test; none does here), and a counted
-/// picture, which reads back no records and sums on the card, sums the records' evaluations
-/// and primitive evaluations to the unit. (A group's colour and distance come from one call:
-/// the count found it called twice.)
+/// The GPU counts what its kernel runs: its primitive evaluations are the CPU mirror's,
+/// unpruned to the unit, pruned within a ten-thousandth (its bound tests run in f32 where the
+/// mirror's run in f64, so a bound within rounding of the running value can tip a test: 5 of
+/// 148,748 on the 100-primitive grid), normals by the gradient included; its evaluations are
+/// the mirror's to the unit; and a counted picture, which reads back no records and sums on
+/// the card, sums the records' evaluations and primitive evaluations to the unit. (A group's
+/// colour and distance come from one call: the count found it called twice.)
 #[test]
 fn the_gpu_counts_primitive_evaluations_as_the_mirror_does() {
     let Some(gpu) = sdf_tests::conformance::gpu() else {
         return;
     };
-    for (name, scene) in [
-        ("grid", scenes::grid(1_000)),
-        ("molecule", scenes::molecule(150, 11)),
+    // Normals by the gradient too, on a smaller grid pruned (lavapipe's compile of an
+    // unpruned gradient of 1,000 primitives takes minutes): the kernel's `sdf_grad`
+    // evaluates every primitive, and so does the mirror's gradient.
+    for (name, scene, lightings) in [
+        ("grid", scenes::grid(1_000), &[0][..]),
+        ("small grid", scenes::grid(100), &[0, 2][..]),
+        ("molecule", scenes::molecule(150, 11), &[0][..]),
     ] {
         let program = lower(&scene.shape).expect("lowers");
-        for prune in [true, false] {
-            let mut view = view(&scene, 32, 24, Method::default(), lighting_of(0));
+        let cases = lightings.iter().flat_map(|&l| {
+            [true, false]
+                .into_iter()
+                .filter(move |&prune| prune || l != 2)
+                .map(move |prune| (l, prune))
+        });
+        for (l, prune) in cases {
+            let lighting = match l {
+                0 => Lighting::default(),
+                _ => Lighting {
+                    normals: NormalMethod::Gradient,
+                    ..Lighting::default()
+                },
+            };
+            let mut view = view(&scene, 32, 24, Method::default(), lighting);
             view.settings.prune = prune;
-            let what = format!("{name}, pruned {prune}");
+            let what = format!("{name}, {:?} normals, pruned {prune}", lighting.normals);
             let cpu = march::render::<f32>(&program, &view).expect("renders");
             let kernel = match prune {
                 true => program.clone(),
@@ -405,7 +423,15 @@ fn the_gpu_counts_primitive_evaluations_as_the_mirror_does() {
                 cpu.primitive_evaluations.expect("the CPU counts"),
                 records.primitive_evaluations.expect("the GPU counts"),
             );
-            assert_eq!(got, want, "{what}: primitive evaluations");
+            // The mirror tests bounds in f64, the kernel in f32: where a bound lies within
+            // rounding of the running value the two may decide a test differently, which
+            // changes a count but never a result (5 of 148,748 on the 100-primitive grid).
+            // Unpruned, nothing is tested, and the counts are equal.
+            let slack = if prune { want / 10_000 } else { 0 };
+            assert!(
+                got.abs_diff(want) <= slack,
+                "{what}: primitive evaluations {got} on the GPU, {want} on the CPU"
+            );
             assert_eq!(
                 records.evaluations(),
                 cpu.evaluations(),
