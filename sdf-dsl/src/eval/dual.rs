@@ -55,11 +55,20 @@ impl<R: Real> Lane for Dual<R> {
         let d = zip(self.d, o.scale_d(v), R::sub).map(|x| x.div(o.v));
         Dual::with(v, d)
     }
+    // As the plain lanes choose: the first operand on ties, the other where one is NaN.
     fn min(self, o: Self) -> Self {
-        if o.v < self.v { o } else { self }
+        if o.v < self.v || self.v.to_f64().is_nan() {
+            o
+        } else {
+            self
+        }
     }
     fn max(self, o: Self) -> Self {
-        if o.v > self.v { o } else { self }
+        if o.v > self.v || self.v.to_f64().is_nan() {
+            o
+        } else {
+            self
+        }
     }
     fn neg(self) -> Self {
         Dual::with(self.v.neg(), self.d.map(R::neg))
