@@ -60,15 +60,24 @@ pub fn generated(nodes: usize) -> String {
     objects.join(" |\n")
 }
 
+/// A square grid of unit spacing for `n` cells, centred on the origin: its half width and
+/// the (x, z) of cell `i`, row by row.
+fn square(n: usize) -> (f32, impl Fn(usize) -> (f32, f32)) {
+    let side = (n as f64).sqrt().ceil() as usize;
+    let half = (side.max(1) - 1) as f32 / 2.0;
+    (half, move |i| {
+        ((i % side) as f32 - half, (i / side) as f32 - half)
+    })
+}
+
 /// The grid of `scripts/grid`, built with the builder API: `n` spheres and boxes
 /// (alternating) on a square grid of unit spacing over a floor, with the camera that script
 /// writes (so that the grid fills the view).
 pub fn grid(n: usize) -> sdf_dsl::Scene {
     use sdf_dsl::prelude::*;
-    let side = (n as f64).sqrt().ceil() as usize;
-    let half = (side.max(1) - 1) as f32 / 2.0;
+    let (half, at) = square(n);
     let cell = |i: usize| {
-        let (x, z) = ((i % side) as f32 - half, (i / side) as f32 - half);
+        let (x, z) = at(i);
         let shape = if i.is_multiple_of(2) {
             sphere(0.35)
         } else {
@@ -126,10 +135,9 @@ pub fn molecule(n: usize, seed: u64) -> sdf_dsl::Scene {
 /// chain of subtractions: `slab - h1 - h2 ...`, as a loop in Rust builds it.
 pub fn perforated(n: usize) -> sdf_dsl::Scene {
     use sdf_dsl::prelude::*;
-    let side = (n as f64).sqrt().ceil() as usize;
-    let half = (side.max(1) - 1) as f32 / 2.0;
+    let (half, at) = square(n);
     let hole = |i: usize| {
-        let (x, z) = ((i % side) as f32 - half, (i / side) as f32 - half);
+        let (x, z) = at(i);
         let shape = if i.is_multiple_of(2) {
             sphere(0.35)
         } else {
