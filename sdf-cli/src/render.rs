@@ -191,14 +191,12 @@ pub fn run(args: Args) -> Result<(), Failure> {
         write_atomically(path, &aov_exr(render)?)?;
     }
     if stats {
-        let figures = match (renderer.as_mut(), &single, gpu.as_ref()) {
-            (Some(renderer), _, Some(gpu)) => {
+        let figures = match (renderer.as_mut(), &single) {
+            (Some(renderer), _) => {
                 let counted = renderer.counted_picture(&view, picture)?;
-                let kernel = gpu.kernel_program(&program, view.settings.prune);
-                let pruned = !kernel.groups().is_empty();
-                Stats::of_picture(&program, &view, &counted, pruned, &backend)
+                Stats::of_picture(&program, &view, &counted, renderer.prunes(), &backend)
             }
-            (_, Some(render), _) => Stats::of_render(&program, &view, render, &backend),
+            (_, Some(render)) => Stats::of_render(&program, &view, render, &backend),
             _ => return Err(Failure::runtime("the figures need the render's records")),
         };
         let stats = Stats {

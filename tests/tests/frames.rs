@@ -264,7 +264,8 @@ fn a_kernel_compiled_before_keeps_its_pipeline() {
         let picture = renderer.picture(&view, Picture::Color).expect("draws");
         (picture.rgb, renderer.pipelines_created())
     };
-    // A method not drawn before by this test, so that the first renderer compiles anew.
+    // A scene and method that no other test of this binary draws (they share one device),
+    // so that the first renderer compiles anew.
     let (first, made_first) = made(&program, Method::Relaxed);
     assert_eq!(made_first, 1);
     // The same scene and method again: the device has the pipeline, and it draws the same.

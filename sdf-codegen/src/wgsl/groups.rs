@@ -15,7 +15,7 @@
 //! The bound tests run in f32 here and in f64 on the CPU: both are lower bounds, with
 //! [`MARGIN`] far above either's rounding, so the pictures are the same; which nodes a test
 //! skips, and so the count of primitive evaluations, may differ where a bound is within
-//! rounding of the running value (the tests find the counts equal). Where the options ask
+//! rounding of the running value (5 of 148,748 on a 100-primitive grid). Where the options ask
 //! for counting, each bound test adds 1 and each member its primitives to the private
 //! counter, as the CPU's pruned evaluator counts.
 

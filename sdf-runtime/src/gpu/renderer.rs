@@ -329,10 +329,7 @@ impl Renderer<'_> {
                 primitive_evaluations += s.primitive_evaluations as u64;
             }
         }
-        let pruned = self
-            .compiled
-            .as_ref()
-            .is_some_and(|c| !c.2.groups().is_empty());
+        let pruned = self.prunes();
         Ok(GpuRender {
             render: Render {
                 width: w,
@@ -500,6 +497,13 @@ impl Renderer<'_> {
             Output::Picture(_) => Stage::Picture,
         };
         self.kernel(stage).map(|_| ())
+    }
+
+    /// Whether the kernel prunes: the Program it was compiled for keeps groups.
+    pub fn prunes(&self) -> bool {
+        self.compiled
+            .as_ref()
+            .is_some_and(|c| !c.2.groups().is_empty())
     }
 
     /// How many pipelines this renderer has created so far (a kernel whose text the device
