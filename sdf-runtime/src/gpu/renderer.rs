@@ -255,6 +255,38 @@ impl Renderer<'_> {
         self
     }
 
+    /// Draws pictures with `source` instead of the generated picture stage: WGSL with that
+    /// stage's interface, for the kernel the renderer was compiled for (its parameters and
+    /// table are that kernel's). For benchmarks that time edited kernels
+    /// (`examples/frame_costs.rs`).
+    #[doc(hidden)]
+    pub fn with_picture_wgsl(mut self, source: &str) -> Result<Self, GpuError> {
+        let Some((lighting, method, program)) = self.compiled.as_ref() else {
+            return Err(GpuError::Runtime(
+                "a picture kernel needs the renderer's Program".into(),
+            ));
+        };
+        let generated = kernel::emit_kernel(
+            program,
+            &KernelOptions {
+                lighting: *lighting,
+                method: *method,
+                stage: Stage::Picture,
+            },
+        )?;
+        let wgsl = wgpu::ShaderSource::Wgsl(source.into());
+        let (stage_kernel, made) = StageKernel::new(
+            self.gpu,
+            source,
+            wgsl,
+            generated.scene.uniforms,
+            generated.scene.table.as_ref(),
+        )?;
+        self.picture = Some(stage_kernel);
+        self.pipelines += made as usize;
+        Ok(self)
+    }
+
     /// Dispatches workgroups of `threads` (x, y), for a kernel from WGSL that declares that
     /// `@workgroup_size` instead of the generated kernel's 8 x 8 (`examples/loop_costs.rs`
     /// measures shapes so).

@@ -1,0 +1,228 @@
+//! Where the picture path's GPU time goes: the generated picture kernel with one thing
+//! changed at a time, on the standard set at 1920 x 1080, each variant's median GPU ms, its
+//! evaluations per pixel (counted by the variant itself) and how many pixels of its picture
+//! differ from the generated kernel's of the same method.
+//!
+//! The variants of the chapter's loop ask what the picture path costs beyond the loop: the
+//! camera's basis computed per pixel from the frame uniform (the anchor's is a constant), the
+//! cost counters, the normal's six evaluations in a loop (the anchor writes six calls). The
+//! variants of the default ask what its pre-pass and its loop cost: the pre-pass run but its
+//! starts ignored, the pre-pass's code taken out of a kernel that does not run it (one kernel
+//! holds both passes, so the pre-pass's registers may count against the pixels'), and the
+//! loop without over-relaxation (ω = 1, so the overlap test folds away), the refinement kept:
+//! a correct marcher.
+//!
+//! `cargo run --release -p sdf-runtime --example frame_costs [SCENE|all [WIDTHxHEIGHT]]` (on a
+//! real GPU; `scripts/device-bench` runs it).
+
+use sdf_runtime::codegen::kernel::{KernelOptions, Stage, emit_kernel};
+use sdf_runtime::glam::Vec3;
+use sdf_runtime::gpu::{Gpu, Output};
+use sdf_runtime::march::{Lighting, Method, Picture, View};
+
+// (Its records-based evaluations are the generated kernel's; the variants count their own.)
+#[allow(dead_code)]
+#[path = "../benches/shared/timing.rs"]
+mod timing;
+use timing::{Run, interleaved};
+
+/// Rounds of blocks of frames per variant.
+const ROUNDS: usize = 7;
+const BLOCK: usize = 20;
+
+/// `source` with each `(from, to)` replaced, which must be there.
+fn edited(source: &str, edits: &[(&str, &str)]) -> String {
+    edits.iter().fold(source.to_string(), |s, (from, to)| {
+        assert!(s.contains(from), "the kernel no longer contains `{from}`");
+        s.replace(from, to)
+    })
+}
+
+fn vec3(v: Vec3) -> String {
+    format!("vec3<f32>({:?}, {:?}, {:?})", v.x, v.y, v.z)
+}
+
+fn main() {
+    let gpu = Gpu::new().expect("a GPU adapter");
+    let only = std::env::args().nth(1).filter(|s| s != "all");
+    let (w, h) = std::env::args()
+        .nth(2)
+        .and_then(|s| {
+            let (w, h) = s.split_once('x')?;
+            Some((w.parse().ok()?, h.parse().ok()?))
+        })
+        .unwrap_or((1920, 1080));
+    println!(
+        "{}, {w} x {h}, pictures, median of {ROUNDS} blocks of {BLOCK} frames",
+        gpu.adapter()
+    );
+    println!(
+        "{:<13} {:<40} {:>9} {:>9} {:>12} {:>9}",
+        "scene", "variant", "GPU ms", "wall ms", "evals/pixel", "differ"
+    );
+    let no_counters = [
+        (
+            "    evaluations += 1u;\n    return scene_sdf(p);",
+            "    return scene_sdf(p);",
+        ),
+        ("        evaluations += 1u;\n        color", "        color"),
+    ];
+    let six_calls = (
+        "    var ahead = vec3<f32>(0.0);\n    var g = vec3<f32>(0.0);\n    for (var i = 0u; i < 6u; i++) {\n        let axis = i / 2u;\n        var e = vec3<f32>(0.0);\n        e[axis] = h;\n        if (i & 1u) == 0u {\n            ahead[axis] = field(p + e);\n        } else {\n            g[axis] = ahead[axis] - field(p - e);\n        }\n    }\n    return safe_normalize(g);",
+        "    let gx = field(p + vec3<f32>(h, 0.0, 0.0)) - field(p - vec3<f32>(h, 0.0, 0.0));\n    let gy = field(p + vec3<f32>(0.0, h, 0.0)) - field(p - vec3<f32>(0.0, h, 0.0));\n    let gz = field(p + vec3<f32>(0.0, 0.0, h)) - field(p - vec3<f32>(0.0, 0.0, h));\n    return safe_normalize(vec3<f32>(gx, gy, gz));",
+    );
+    let unrelaxed = (
+        "omega = adaptive_omega(accepted, t_a, d_a, t, d);",
+        "omega = 1.0;",
+    );
+    let starts_ignored = (
+        "return starts[tile.y * tiles_across() + tile.x].t;",
+        "return min(starts[tile.y * tiles_across() + tile.x].t, 0.0);",
+    );
+    let prepass_removed = (
+        "        prepass(id.xy);\n        return;",
+        "        return;",
+    );
+    for (name, source) in sdf_runtime::STANDARD_SET {
+        if only.as_deref().is_some_and(|o| o != name) {
+            continue;
+        }
+        let scene = sdf_runtime::dsl::parse_scene(source).expect("parses");
+        let program = sdf_runtime::dsl::lower(&scene.shape).expect("lowers");
+        let lighting = Lighting::default();
+        let emit = |method| {
+            let options = KernelOptions {
+                lighting,
+                method,
+                stage: Stage::Picture,
+            };
+            emit_kernel(&program, &options).expect("emits").source
+        };
+        let view = View::of_scene(&scene, w, h);
+        // The camera's basis as `get_ray_dir` computes it, printed as constants.
+        let camera = view.camera;
+        let forward = (camera.look_at - camera.position).normalize();
+        let right = Vec3::Y.cross(forward).normalize();
+        let up = forward.cross(right);
+        let basis_in_constants = (
+            "    let forward = safe_normalize(frame.look_at - frame.camera);\n    let right = safe_normalize(cross(vec3<f32>(0.0, 1.0, 0.0), forward));\n    let up = cross(forward, right);",
+            &*format!(
+                "    let forward = {};\n    let right = {};\n    let up = {};",
+                vec3(forward),
+                vec3(right),
+                vec3(up)
+            ),
+        );
+        let sphere = emit(Method::Sphere);
+        let adaptive = emit(Method::Adaptive);
+        let (s, a) = (sphere.as_str(), adaptive.as_str());
+        let mut all_three = vec![basis_in_constants, six_calls];
+        all_three.extend(no_counters);
+        let mut lean = vec![unrelaxed, basis_in_constants];
+        lean.extend(no_counters);
+        // (label, kernel, method, pre-pass)
+        let variants: Vec<(&str, String, Method, bool)> = vec![
+            ("sphere", s.into(), Method::Sphere, false),
+            (
+                "sphere, camera basis in constants",
+                edited(s, &[basis_in_constants]),
+                Method::Sphere,
+                false,
+            ),
+            (
+                "sphere, no counters",
+                edited(s, &no_counters),
+                Method::Sphere,
+                false,
+            ),
+            (
+                "sphere, normal in six calls",
+                edited(s, &[six_calls]),
+                Method::Sphere,
+                false,
+            ),
+            (
+                "sphere, all three (no counters)",
+                edited(s, &all_three),
+                Method::Sphere,
+                false,
+            ),
+            ("adaptive (default)", a.into(), Method::Adaptive, true),
+            ("adaptive, no pre-pass", a.into(), Method::Adaptive, false),
+            (
+                "adaptive, no pre-pass, its code removed",
+                edited(a, &[prepass_removed]),
+                Method::Adaptive,
+                false,
+            ),
+            (
+                "adaptive, pre-pass run, starts ignored",
+                edited(a, &[starts_ignored]),
+                Method::Adaptive,
+                true,
+            ),
+            (
+                "unrelaxed (omega 1), pre-pass",
+                edited(a, &[unrelaxed]),
+                Method::Adaptive,
+                true,
+            ),
+            (
+                "unrelaxed, basis in constants, no counters",
+                edited(a, &lean),
+                Method::Adaptive,
+                true,
+            ),
+        ];
+        let mut runs: Vec<Run> = variants
+            .iter()
+            .map(|(_, wgsl, method, prepass)| {
+                let renderer = gpu
+                    .renderer(&program, &lighting, *method)
+                    .expect("compiles")
+                    .with_picture_wgsl(wgsl)
+                    .expect("the variant compiles");
+                let mut view = view.clone();
+                view.settings.method = *method;
+                view.settings.prepass = *prepass;
+                Run {
+                    renderer,
+                    view,
+                    output: Output::Picture(Picture::Color),
+                }
+            })
+            .collect();
+        let timed = interleaved(&mut runs, ROUNDS, BLOCK);
+        let mut generated: Vec<(Method, Vec<u8>)> = Vec::new();
+        for (run, (t, (label, ..))) in runs.iter_mut().zip(timed.iter().zip(&variants)) {
+            let picture = run
+                .renderer
+                .counted_picture(&run.view, Picture::Color)
+                .expect("draws");
+            let method = run.view.settings.method;
+            // The first variant of each method is its generated kernel.
+            let differ = match generated.iter().find(|(m, _)| *m == method) {
+                Some((_, rgb)) => picture
+                    .rgb
+                    .chunks(3)
+                    .zip(rgb.chunks(3))
+                    .filter(|(a, b)| a != b)
+                    .count(),
+                None => {
+                    generated.push((method, picture.rgb.clone()));
+                    0
+                }
+            };
+            let evaluations = picture
+                .costs
+                .filter(|_| !label.contains("no counters"))
+                .map_or("-".to_string(), |c| {
+                    format!("{:.2}", c.evaluations_per_pixel())
+                });
+            println!(
+                "{name:<13} {label:<40} {:>9.4} {:>9.3} {evaluations:>12} {differ:>9}",
+                t.median_ms, t.wall_ms
+            );
+        }
+    }
+}
