@@ -32,6 +32,12 @@ pub enum LangKind {
     Hlsl,
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum EntryKind {
+    Main,
+    Prepass,
+}
+
 #[derive(clap::Args)]
 pub struct Args {
     scene: Option<PathBuf>,
@@ -44,6 +50,11 @@ pub struct Args {
     /// the fragment shader; the vertex shader is the three-line full-screen triangle).
     #[arg(long, value_enum, default_value_t = LangKind::Wgsl)]
     lang: LangKind,
+    /// The entry point that GLSL writes of a compute or picture kernel (GLSL holds one):
+    /// `main`, the pixels, or `prepass`, the cone pre-pass of the methods that have it,
+    /// dispatched first. The other languages write both.
+    #[arg(long, value_enum, default_value_t = EntryKind::Main)]
+    entry: EntryKind,
     /// Put in front of every generated name (`--stage sdf` only).
     #[arg(long, default_value = "")]
     prefix: String,
@@ -106,8 +117,27 @@ pub fn run(args: Args) -> Result<(), Failure> {
         LangKind::Msl => Lang::Msl,
         LangKind::Hlsl => Lang::Hlsl,
     };
+    if args.entry == EntryKind::Prepass {
+        if lang != Lang::Glsl || !matches!(args.stage, StageKind::Compute | StageKind::Picture) {
+            return Err(Failure::bad_input(
+                "--entry applies to --lang glsl with --stage compute or picture (the other languages write every entry point)",
+            ));
+        }
+        if !view.settings.method.refines() {
+            return Err(Failure::bad_input(format!(
+                "--entry prepass: --method {} has no cone pre-pass",
+                view.settings.method.name()
+            )));
+        }
+    }
     let entry = match args.stage {
-        StageKind::Compute | StageKind::Picture => Some(("main", EntryStage::Compute)),
+        StageKind::Compute | StageKind::Picture => Some((
+            match args.entry {
+                EntryKind::Main => "main",
+                EntryKind::Prepass => "prepass",
+            },
+            EntryStage::Compute,
+        )),
         StageKind::Fragment => Some(("fs_main", EntryStage::Fragment)),
         StageKind::Sdf if lang != Lang::Wgsl => {
             return Err(Failure::bad_input(

@@ -314,26 +314,39 @@ fn every_emit_stage_validates_and_the_compute_kernel_runs() {
 fn other_languages_pass_their_own_validators() {
     let dir = temp("langs");
     std::fs::create_dir_all(&dir).expect("dir");
-    for (stage, glsl_stage) in [("compute", "comp"), ("fragment", "frag")] {
-        let glsl = dir.join(format!("scene.{glsl_stage}"));
-        ok(&[
-            "emit",
-            "--stage",
-            stage,
-            "--lang",
-            "glsl",
-            "-o",
-            glsl.to_str().unwrap(),
-        ]);
+    // The default method's compute kernel has two entry points; GLSL writes one of them.
+    for (stage, glsl_stage, entry) in [
+        ("compute", "comp", "main"),
+        ("compute", "comp", "prepass"),
+        ("fragment", "frag", "main"),
+    ] {
+        let glsl = dir.join(format!("scene-{entry}.{glsl_stage}"));
+        let mut args = vec!["emit", "--stage", stage, "--lang", "glsl"];
+        if entry != "main" {
+            args.extend(["--entry", entry]);
+        }
+        ok(&[&args[..], &["-o", glsl.to_str().unwrap()]].concat());
         let check = Command::new("glslangValidator")
             .arg(&glsl)
             .output()
             .expect("glslangValidator (apt-get install glslang-tools)");
         assert!(
             check.status.success(),
-            "{stage}: {}",
+            "{stage} {entry}: {}",
             String::from_utf8_lossy(&check.stdout)
         );
+        if stage != "compute" {
+            continue;
+        }
+        // The pre-pass's `main` marches the tiles' cones, the pixels' renders pixels.
+        let text = std::fs::read_to_string(&glsl).expect("reads the GLSL");
+        let (_, body) = text.split_once("void main() {").expect("a main");
+        let called = if entry == "prepass" {
+            "tile_start("
+        } else {
+            "render_pixel("
+        };
+        assert!(body.contains(called), "{entry}: {body}");
         let spv = dir.join(format!("{stage}.spv"));
         ok(&[
             "emit",
@@ -442,6 +455,11 @@ fn more_bad_input_exits_2_without_a_panic() {
         &["render", "--method", "warp"],
         &["render", "--eps", "-1"],
         &["emit", "--stage", "compute", "--prefix", "x_"],
+        &["emit", "--stage", "compute", "--entry", "prepass"],
+        &[
+            "emit", "--stage", "compute", "--lang", "glsl", "--entry", "prepass", "--method",
+            "sphere",
+        ],
         &["check", "--max-steps", "0"],
     ] {
         let run = sdf(args);

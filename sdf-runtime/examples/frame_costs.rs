@@ -7,9 +7,7 @@
 //! camera's basis computed per pixel from the frame uniform (the anchor's is a constant), the
 //! cost counters, the normal's six evaluations in a loop (the anchor writes six calls). The
 //! variants of the default ask what its pre-pass and its loop cost: the pre-pass run but its
-//! starts ignored, the pre-pass's code taken out of a kernel that does not run it (one kernel
-//! holds both passes, so the pre-pass's registers may count against the pixels'), and the
-//! loop without over-relaxation (ω = 1, so the overlap test folds away), the refinement kept:
+//! starts ignored, and the loop without over-relaxation (ω = 1, so the overlap test folds away), the refinement kept:
 //! a correct marcher.
 //!
 //! `cargo run --release -p sdf-runtime --example frame_costs [SCENE|all [WIDTHxHEIGHT]]` (on a
@@ -79,10 +77,6 @@ fn main() {
         "return starts[tile.y * tiles_across() + tile.x].t;",
         "return min(starts[tile.y * tiles_across() + tile.x].t, 0.0);",
     );
-    let prepass_removed = (
-        "        prepass(id.xy);\n        return;",
-        "        return;",
-    );
     for (name, source) in sdf_runtime::STANDARD_SET {
         if only.as_deref().is_some_and(|o| o != name) {
             continue;
@@ -149,12 +143,6 @@ fn main() {
             ),
             ("adaptive (default)", a.into(), Method::Adaptive, true),
             ("adaptive, no pre-pass", a.into(), Method::Adaptive, false),
-            (
-                "adaptive, no pre-pass, its code removed",
-                edited(a, &[prepass_removed]),
-                Method::Adaptive,
-                false,
-            ),
             (
                 "adaptive, pre-pass run, starts ignored",
                 edited(a, &[starts_ignored]),

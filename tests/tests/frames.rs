@@ -288,3 +288,40 @@ fn a_kernel_compiled_before_keeps_its_pipeline() {
     let (_, other) = scene(include_str!("../../examples/csg.sdf"));
     assert_eq!(made(&other, Method::Relaxed).1, 1);
 }
+
+/// The cone pre-pass is an entry point of its own; a kernel from WGSL that lacks it cannot
+/// draw a view that asks for the pre-pass, and says so rather than marching from the camera.
+#[test]
+fn a_view_with_the_pre_pass_needs_the_kernels_prepass_entry_point() {
+    let Some(gpu) = gpu() else { return };
+    let (s, program) = scene("sphere(1.0)");
+    let view = View::of_scene(&s, 24, 16);
+    assert!(view.settings.prepass && view.settings.method.refines());
+    let options = sdf_codegen::kernel::KernelOptions {
+        lighting: view.lighting,
+        method: view.settings.method,
+        stage: sdf_codegen::kernel::Stage::Compute,
+    };
+    let wgsl = sdf_codegen::kernel::emit_kernel(&program, &options)
+        .expect("emits")
+        .source;
+    let mut with = gpu
+        .renderer_from_wgsl(&wgsl, None)
+        .expect("compiles")
+        .compiled_for(&program, &view.lighting, view.settings.method);
+    let steps = view.settings.max_steps;
+    let color = |r: &Render| r.rgb8(Picture::Color, steps);
+    let drawn = with.render(&view).expect("renders").render;
+    assert_eq!(color(&drawn), color(&records(gpu, &program, &view)));
+    let without = wgsl.replace("fn prepass(", "fn no_prepass(");
+    let error = gpu
+        .renderer_from_wgsl(&without, None)
+        .expect("compiles")
+        .compiled_for(&program, &view.lighting, view.settings.method)
+        .render(&view)
+        .expect_err("no pre-pass to run");
+    assert!(
+        error.to_string().contains("`prepass` entry point"),
+        "{error}"
+    );
+}

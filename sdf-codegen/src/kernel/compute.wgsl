@@ -3,12 +3,6 @@
 
 @compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    //#if refines
-    if frame.pass_kind == PASS_PREPASS {
-        prepass(id.xy);
-        return;
-    }
-    //#endif
     if id.x >= frame.tile_size.x || id.y >= frame.tile_size.y {
         return;
     }

@@ -62,7 +62,7 @@ pub enum Stage {
 pub enum Pass {
     /// Every pixel of the band.
     Pixels = 0,
-    /// The cone pre-pass: one thread per tile of the image.
+    /// The cone pre-pass (its own entry point, `prepass`): one thread per tile of the image.
     Prepass = 1,
     /// The depth picture's second pass: depths to greys.
     Depth = 2,

@@ -1,5 +1,5 @@
 //! The cone pre-pass: `sdf_march::prepass`, the bound stated there. The compute and picture
-//! stages run it as their own pass (one thread per tile, into `starts`); the trace stage
+//! stages run it as their own entry point (one thread per tile, into `starts`); the trace stage
 //! marches its pixel's tile's cone inline; the fragment stage runs without it.
 struct TileStart {
     t: f32,
@@ -46,8 +46,11 @@ fn tiles_across() -> u32 {
     return (frame.resolution.x + PREPASS_TILE - 1u) / PREPASS_TILE;
 }
 
-// The pre-pass: thread (x, y) marches the cone of tile (x, y).
-fn prepass(tile: vec2<u32>) {
+// The pre-pass, an entry point of its own (so that its registers are not the pixels'):
+// thread (x, y) marches the cone of tile (x, y).
+@compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y)
+fn prepass(@builtin(global_invocation_id) id: vec3<u32>) {
+    let tile = id.xy;
     let down = (frame.resolution.y + PREPASS_TILE - 1u) / PREPASS_TILE;
     if tile.x < tiles_across() && tile.y < down {
         let start = tile_start(tile);

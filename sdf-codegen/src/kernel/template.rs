@@ -87,7 +87,6 @@ fn constants() -> Vec<(&'static str, Value)> {
         U32 PICTURE_NORMAL = Picture::Normal.code(),
         U32 PICTURE_STEPS = Picture::Steps.code(),
         U32 PICTURE_OUTCOME = Picture::Outcome.code(),
-        U32 PASS_PREPASS = Pass::Prepass as u32,
         U32 PASS_DEPTH = Pass::Depth as u32,
         U32 WORKGROUP_X = WORKGROUP[0],
         U32 WORKGROUP_Y = WORKGROUP[1],
@@ -343,12 +342,10 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
             h,
             "// @group(0) @binding(2) var<storage, read_write> starts: array<TileStart>: where the rays\n\
              //   of each {PREPASS_TILE} x {PREPASS_TILE} tile start (t f32, evaluations u32,\n\
-             //   primitive_evaluations u32), tiles row by row; first dispatch pass {} (the cone\n\
-             //   pre-pass) over ceil(tiles / ({}, {})) workgroups, then pass {}.\n",
-            Pass::Prepass as u32,
+             //   primitive_evaluations u32), tiles row by row; first dispatch the entry point\n\
+             //   `prepass` (the cone pre-pass) over ceil(tiles / ({}, {})) workgroups, then `main`.\n",
             WORKGROUP[0],
             WORKGROUP[1],
-            Pass::Pixels as u32,
         )
         .expect("writing to a String");
     }

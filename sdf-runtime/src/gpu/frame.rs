@@ -7,6 +7,7 @@ use sdf_codegen::kernel::{FRAME_SIZE, Frame, Pass, TILE_START_SIZE, Tile, WORKGR
 use sdf_codegen::{SceneTable, UniformLayout};
 use sdf_march::{Marching, Picture, View, prepass};
 
+use super::pipelines::Passes;
 use super::renderer::Output;
 use super::scene::{SceneBindings, SceneGroup};
 use super::{Gpu, GpuError, Timer};
@@ -17,7 +18,7 @@ const SLOT: u64 = 256;
 /// One stage's pipeline, the layout it shares with every kernel, and its resources for the
 /// last image size.
 pub(super) struct StageKernel {
-    pub(super) pipeline: wgpu::ComputePipeline,
+    pub(super) passes: Passes,
     pub(super) frame_layout: wgpu::BindGroupLayout,
     /// The scene's bind group: its parameters and its table.
     pub(super) scene: Option<SceneGroup>,
@@ -83,7 +84,7 @@ impl StageKernel {
             None => None,
         };
         let stage = StageKernel {
-            pipeline: kernel.pipeline,
+            passes: kernel.passes,
             frame_layout: kernel.frame_layout,
             scene,
             uniforms,
@@ -102,7 +103,7 @@ impl StageKernel {
         height: u32,
         bytes_per_pixel: u64,
         band_bytes: u64,
-    ) -> Result<(&wgpu::ComputePipeline, Option<&SceneGroup>, &mut Target), GpuError> {
+    ) -> Result<(&Passes, Option<&SceneGroup>, &mut Target), GpuError> {
         if self.target.as_ref().map(|t| t.size) != Some((width, height)) {
             self.target = None;
             self.target = Some(Target::new(
@@ -114,7 +115,7 @@ impl StageKernel {
             )?);
         }
         let target = self.target.as_mut().expect("made above");
-        Ok((&self.pipeline, self.scene.as_ref(), target))
+        Ok((&self.passes, self.scene.as_ref(), target))
     }
 }
 
@@ -291,7 +292,7 @@ pub(super) fn costs_of(bytes: &[u8]) -> (u64, u64) {
 /// pixels, and the depth picture's second pass, in workgroups of `workgroup`; whether the
 /// picture stage sums the frame's costs.
 pub(super) struct Prepared<'k> {
-    pub(super) pipeline: &'k wgpu::ComputePipeline,
+    pub(super) passes: &'k Passes,
     pub(super) scene: Option<&'k SceneGroup>,
     pub(super) target: &'k mut Target,
     pub(super) marching: Marching,
@@ -379,7 +380,6 @@ pub(super) fn encode_pass(
         label: Some("frame"),
         timestamp_writes,
     });
-    pass.set_pipeline(frame.pipeline);
     if let Some(scene) = frame.scene {
         pass.set_bind_group(scene.group, &scene.bind, &[]);
     }
@@ -390,7 +390,13 @@ pub(super) fn encode_pass(
             size[1].div_ceil(frame.workgroup[1]),
         ]
     };
-    if frame.marching.prepass && first {
+    if let Some(prepass) = frame
+        .passes
+        .prepass
+        .as_ref()
+        .filter(|_| frame.marching.prepass && first)
+    {
+        pass.set_pipeline(prepass);
         pass.set_bind_group(0, &target.groups[PREPASS_SLOT], &[]);
         let [x, y] = groups(prepass::tiles(w, h));
         pass.dispatch_workgroups(x, y, 1);
@@ -400,6 +406,7 @@ pub(super) fn encode_pass(
         Some(b) => target.bands[b].size,
         None => [w, h],
     };
+    pass.set_pipeline(&frame.passes.main);
     pass.set_bind_group(0, &target.groups[band_slot], &[]);
     let [x, y] = groups(size);
     pass.dispatch_workgroups(x, y, 1);

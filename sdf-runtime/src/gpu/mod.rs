@@ -305,6 +305,18 @@ impl Gpu {
         source: wgpu::ShaderSource<'_>,
         layouts: Option<&[Option<&wgpu::BindGroupLayout>]>,
     ) -> Result<wgpu::ComputePipeline, GpuError> {
+        let mut made = self.pipelines_of(label, source, layouts, &["main"])?;
+        Ok(made.remove(0))
+    }
+
+    /// [`Gpu::pipeline`] for each of the module's `entry_points`, in their order.
+    fn pipelines_of(
+        &self,
+        label: &str,
+        source: wgpu::ShaderSource<'_>,
+        layouts: Option<&[Option<&wgpu::BindGroupLayout>]>,
+        entry_points: &[&str],
+    ) -> Result<Vec<wgpu::ComputePipeline>, GpuError> {
         self.checked(GpuError::Kernel, || {
             let module = self
                 .device
@@ -320,15 +332,20 @@ impl Gpu {
                         immediate_size: 0,
                     })
             });
-            self.device
-                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(label),
-                    layout: layout.as_ref(),
-                    module: &module,
-                    entry_point: Some("main"),
-                    compilation_options: Default::default(),
-                    cache: None,
+            entry_points
+                .iter()
+                .map(|&entry_point| {
+                    self.device
+                        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                            label: Some(label),
+                            layout: layout.as_ref(),
+                            module: &module,
+                            entry_point: Some(entry_point),
+                            compilation_options: Default::default(),
+                            cache: None,
+                        })
                 })
+                .collect()
         })
     }
 

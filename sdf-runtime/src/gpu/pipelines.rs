@@ -12,10 +12,19 @@ use super::{Gpu, GpuError};
 /// The pipelines kept, newest last; the oldest goes when another is made.
 const KEPT: usize = 8;
 
-/// A raymarch kernel's pipeline and the layouts its bind groups are made with.
+/// A raymarch kernel's pipelines, from one module: its pixels' (entry point `main`) and,
+/// where the method has it, its cone pre-pass's (`prepass`), an entry point of its own so
+/// that the pixels' code does not carry the pre-pass's.
+#[derive(Clone)]
+pub(super) struct Passes {
+    pub(super) main: wgpu::ComputePipeline,
+    pub(super) prepass: Option<wgpu::ComputePipeline>,
+}
+
+/// A raymarch kernel's pipelines and the layouts its bind groups are made with.
 #[derive(Clone)]
 pub(super) struct KernelPipeline {
-    pub(super) pipeline: wgpu::ComputePipeline,
+    pub(super) passes: Passes,
     pub(super) frame_layout: wgpu::BindGroupLayout,
     /// The scene's group and its layout, where the scene binds anything.
     pub(super) scene_layout: Option<(u32, wgpu::BindGroupLayout)>,
@@ -49,9 +58,18 @@ impl Gpu {
             layouts.resize(*group as usize + 1, None);
             layouts[*group as usize] = Some(layout);
         }
-        let pipeline = self.pipeline("raymarch", source, Some(&layouts))?;
+        let entry_points: &[&str] = if has_prepass(text) {
+            &["main", "prepass"]
+        } else {
+            &["main"]
+        };
+        let mut made = self.pipelines_of("raymarch", source, Some(&layouts), entry_points)?;
+        let prepass = (made.len() == 2).then(|| made.remove(1));
         let made = KernelPipeline {
-            pipeline,
+            passes: Passes {
+                main: made.remove(0),
+                prepass,
+            },
             frame_layout,
             scene_layout,
         };
@@ -72,6 +90,11 @@ impl Gpu {
         kept.0.push_back(entry);
         Some(pipeline)
     }
+}
+
+/// Whether the kernel `text` declares the cone pre-pass's entry point (`prepass.wgsl`).
+fn has_prepass(text: &str) -> bool {
+    text.lines().any(|line| line.starts_with("fn prepass("))
 }
 
 /// What decides a kernel: its text without the lines that are comments alone (they name,

@@ -706,10 +706,16 @@ impl Renderer<'_> {
         };
         let kernel = self.kernel(stage)?;
         write_params(gpu, kernel, view);
-        let (pipeline, scene, target) =
+        let (passes, scene, target) =
             kernel.target(gpu, view.width, view.height, bytes_per_pixel, band_bytes)?;
+        if marching.prepass && passes.prepass.is_none() {
+            return Err(GpuError::Runtime(
+                "the view asks for the cone pre-pass, and the kernel has no `prepass` entry point"
+                    .into(),
+            ));
+        }
         Ok(Prepared {
-            pipeline,
+            passes,
             scene,
             target,
             marching,
