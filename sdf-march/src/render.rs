@@ -18,8 +18,9 @@ use sdf_dsl::program::Program;
 pub struct Tapes {
     distance: Tape,
     colored: Tape,
-    /// Unpruned, as the kernel's `sdf_grad` is (its pruning is not built), so that the
-    /// mirror evaluates and counts what the GPU does; pruned or not, its bits are the same.
+    /// Pruned where the distance is, as the kernel's `sdf_grad` is (each group's walk of
+    /// gradients decides as its walk of distances does), so that the mirror evaluates and
+    /// counts what the GPU does; pruned or not, its bits are the same.
     gradient: Tape,
 }
 
@@ -30,7 +31,7 @@ impl Tapes {
         Tapes {
             distance: tape(program, Wanted::Distance),
             colored: tape(program, Wanted::DistanceAndColor),
-            gradient: Tape::unpruned(program, Wanted::Distance),
+            gradient: tape(program, Wanted::Distance),
         }
     }
 

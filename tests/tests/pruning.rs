@@ -191,25 +191,42 @@ fn unpruned_renders_count_every_primitive_at_every_evaluation() {
 /// at 64 x 48 (it measured 292x), and 4 times on a molecule of 1,000 atoms blended by a chain
 /// of smooth unions (it measured 4.1x; the goal of 10x is not met: a smooth union's left fold
 /// must evaluate, in source order, every atom within `k` of the running value, and the box
-/// bounds are loose on spheres).
+/// bounds are loose on spheres). The grid's normals by the gradient prune as well.
 #[test]
 fn pruning_evaluates_thirty_times_fewer_primitives_on_a_big_grid() {
-    for (name, scene, factor) in [
-        ("grid", scenes::grid(10_000), 30.0),
-        ("molecule", scenes::molecule(1_000, 3), 4.0),
+    let gradient = Lighting {
+        normals: NormalMethod::Gradient,
+        ..Lighting::default()
+    };
+    for (name, scene, factor, lightings) in [
+        (
+            "grid",
+            scenes::grid(10_000),
+            30.0,
+            &[Lighting::default(), gradient][..],
+        ),
+        (
+            "molecule",
+            scenes::molecule(1_000, 3),
+            4.0,
+            &[Lighting::default()][..],
+        ),
     ] {
         let program = lower(&scene.shape).expect("lowers");
-        let view = view(&scene, 64, 48, Method::default(), Lighting::default());
-        let render = march::render::<f32>(&program, &view).expect("renders");
-        let unpruned = render.evaluations() * program.primitives();
-        let counted = render.primitive_evaluations.expect("the CPU counts");
-        let ratio = unpruned as f64 / counted as f64;
-        eprintln!(
-            "{name}: {:.1} primitive evaluations a pixel pruned, {:.0} unpruned: {ratio:.1}x",
-            counted as f64 / render.pixels.len() as f64,
-            unpruned as f64 / render.pixels.len() as f64
-        );
-        assert!(ratio >= factor, "{name}: only {ratio:.1}x fewer");
+        for &lighting in lightings {
+            let view = view(&scene, 64, 48, Method::default(), lighting);
+            let render = march::render::<f32>(&program, &view).expect("renders");
+            let unpruned = render.evaluations() * program.primitives();
+            let counted = render.primitive_evaluations.expect("the CPU counts");
+            let ratio = unpruned as f64 / counted as f64;
+            let name = format!("{name}, {:?} normals", lighting.normals);
+            eprintln!(
+                "{name}: {:.1} primitive evaluations a pixel pruned, {:.0} unpruned: {ratio:.1}x",
+                counted as f64 / render.pixels.len() as f64,
+                unpruned as f64 / render.pixels.len() as f64
+            );
+            assert!(ratio >= factor, "{name}: only {ratio:.1}x fewer");
+        }
     }
 }
 
@@ -307,7 +324,8 @@ fn a_group_whose_colour_folds_to_an_earlier_value_runs_after_its_point() {
 }
 
 /// The GPU runs the same pruning: its renders of big scenes (a 1,000-primitive grid, a
-/// 150-atom molecule, a slab drilled by a chain of 100 subtractions) and of every eighth case inside a group cross-check against the f64
+/// 150-atom molecule, a slab drilled by a chain of 100 subtractions) and of every eighth case
+/// inside a group, normals by the pruned gradient among them, cross-check against the f64
 /// mirror with nothing unexplained, and say they were pruned. (The kernels prune every
 /// group here, though lavapipe's own choice would prune none this small:
 /// `Gpu::kernel_program`.)
@@ -316,23 +334,21 @@ fn pruned_kernels_cross_check_with_nothing_unexplained() {
     let Some(gpu) = sdf_tests::conformance::gpu() else {
         return;
     };
-    // Every method on the big scenes; one method each on every eighth case (each kernel is a
+    // Every method on the big scenes, and the default with normals by the gradient
+    // (lighting 2); one method and lighting each on every eighth case (each kernel is a
     // pipeline for lavapipe to compile).
+    let big: Vec<(Method, usize)> = Method::ALL
+        .into_iter()
+        .map(|m| (m, 0))
+        .chain([(Method::default(), 2)])
+        .collect();
     let mut scenes = vec![
-        (
-            "grid".to_string(),
-            scenes::grid(1_000),
-            Method::ALL.to_vec(),
-        ),
-        (
-            "molecule".to_string(),
-            scenes::molecule(150, 11),
-            Method::ALL.to_vec(),
-        ),
+        ("grid".to_string(), scenes::grid(1_000), big.clone()),
+        ("molecule".to_string(), scenes::molecule(150, 11), big),
         (
             "perforated".to_string(),
             scenes::perforated(100),
-            vec![Method::default()],
+            vec![(Method::default(), 0), (Method::default(), 2)],
         ),
     ];
     for (i, case) in catalogue::all().enumerate().filter(|(i, _)| i % 8 == 0) {
@@ -348,14 +364,14 @@ fn pruned_kernels_cross_check_with_nothing_unexplained() {
             light: scene.light,
         };
         let method = Method::ALL[i / 8 % Method::ALL.len()];
-        scenes.push((case.name.to_string(), scene, vec![method]));
+        scenes.push((case.name.to_string(), scene, vec![(method, i / 8 % 2 * 2)]));
     }
     let mut failures = Vec::new();
-    for (name, scene, methods) in &scenes {
+    for (name, scene, cases) in &scenes {
         let program = lower(&scene.shape).expect("lowers");
         assert!(!program.groups().is_empty(), "{name}: a group");
-        for &method in methods {
-            let view = view(scene, 32, 24, method, lighting_of(0));
+        for &(method, lighting) in cases {
+            let view = view(scene, 32, 24, method, lighting_of(lighting));
             let frame = gpu
                 .renderer(&program, &view.lighting, method)
                 .and_then(|mut r| r.render(&view))
@@ -365,7 +381,9 @@ fn pruned_kernels_cross_check_with_nothing_unexplained() {
                 sdf_runtime::check::cross_check(&program, &view, &frame.render, gpu.adapter())
                     .expect("checks");
             if !report.passed() {
-                failures.push(format!("{name} ({}): {}", method.name(), report.summary()));
+                let normals = view.lighting.normals;
+                let what = format!("{name} ({}, {normals:?} normals)", method.name());
+                failures.push(format!("{what}: {}", report.summary()));
             }
         }
     }
@@ -384,13 +402,13 @@ fn the_gpu_counts_primitive_evaluations_as_the_mirror_does() {
     let Some(gpu) = sdf_tests::conformance::gpu() else {
         return;
     };
-    // Normals by the gradient too, on a smaller grid pruned (lavapipe's compile of an
-    // unpruned gradient of 1,000 primitives takes minutes): the kernel's `sdf_grad`
-    // evaluates every primitive, and so does the mirror's gradient.
+    // Normals by the gradient too, pruned (lavapipe's compile of an unpruned gradient of
+    // 1,000 primitives takes minutes): the kernel's `sdf_grad` walks each group as its
+    // distance does, and so does the mirror's gradient.
     for (name, scene, lightings) in [
-        ("grid", scenes::grid(1_000), &[0][..]),
+        ("grid", scenes::grid(1_000), &[0, 2][..]),
         ("small grid", scenes::grid(100), &[0, 2][..]),
-        ("molecule", scenes::molecule(150, 11), &[0][..]),
+        ("molecule", scenes::molecule(150, 11), &[0, 2][..]),
     ] {
         let program = lower(&scene.shape).expect("lowers");
         let cases = lightings.iter().flat_map(|&l| {

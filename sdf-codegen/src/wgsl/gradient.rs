@@ -6,6 +6,8 @@
 //! derivative is zero (constants, parameters, rounding) get none, so nothing is computed for
 //! them.
 
+use rustc_hash::FxHashMap as HashMap;
+use sdf_dsl::program::group::Outside;
 use sdf_dsl::program::{Binary, Id, Inst, Ty, Unary};
 
 use super::chunk::Stmt;
@@ -15,11 +17,30 @@ const ZERO: &str = "vec3<f32>(0.0)";
 
 use sdf_dsl::program::TINY;
 
-/// The statements of `sdf_grad` and the expression it returns.
-pub(crate) fn statements(printer: &mut Printer, root: Id) -> (Vec<Stmt>, String) {
+/// A value whose gradient comes without its instructions.
+pub(crate) enum Given {
+    /// A group's output: `function(p, q)` returns its gradient and value as a `vec4<f32>`
+    /// (as `sdf_grad` does), `q` the group's point.
+    Call { function: String, point: Id },
+    /// An input of the function (a link's operand), its gradient under this name.
+    Seed(String),
+}
+
+/// The statements of a gradient function (`sdf_grad`, or a group's form or link) and the
+/// expression it returns, `vec4<f32>(gradient, value)` of `root`; the values in `given` come
+/// without their instructions (and then a group's output makes its group's members dead).
+pub(crate) fn statements(
+    printer: &mut Printer,
+    root: Id,
+    given: &HashMap<Id, Given>,
+) -> (Vec<Stmt>, String) {
     printer.clear_inlining();
     let program = printer.program;
-    let live = program.live(&[root]);
+    let live = if given.values().any(|g| matches!(g, Given::Call { .. })) {
+        Outside::new(program, &[root]).live
+    } else {
+        program.live(&[root])
+    };
     // The text of d/dp of each lane of each value, `None` where it is zero. A lane that is
     // just another value's lane (extraction, vector construction, `x + 0`) is an alias, not
     // a new `let`.
@@ -28,6 +49,28 @@ pub(crate) fn statements(printer: &mut Printer, root: Id) -> (Vec<Stmt>, String)
     for id in program.ids() {
         if !live[id.index()] {
             continue;
+        }
+        match given.get(&id) {
+            Some(Given::Call { function, point }) => {
+                let both = format!("v{}_g", id.index());
+                stmts.push(Stmt {
+                    name: both.clone(),
+                    ty: "vec4<f32>".into(),
+                    text: format!("{function}(p, {})", printer.operand(*point)),
+                });
+                stmts.push(Stmt {
+                    name: format!("v{}", id.index()),
+                    ty: "f32".into(),
+                    text: format!("{both}.w"),
+                });
+                grads[id.index()] = Some(vec![Some(format!("{both}.xyz"))]);
+                continue;
+            }
+            Some(Given::Seed(name)) => {
+                grads[id.index()] = Some(vec![Some(name.clone())]);
+                continue;
+            }
+            None => {}
         }
         if !printer.is_inline(id) {
             let ty = wgsl_type(program.ty(id)).into();
@@ -138,7 +181,13 @@ fn or_zero(g: &Option<String>) -> String {
 /// The derivative of lane `j` of instruction `id`.
 fn lane_grad(printer: &Printer, has: &Grads, id: Id, j: usize) -> Option<String> {
     let program = printer.program;
-    let v = |a: Id| printer.lane(a, j);
+    // Lane `k` of operand `pos`, `a` (a helper, a form or a link renames some operands).
+    let at = |pos: u8, a: Id, k: usize| match printer.arg_names.get(&(id, pos)) {
+        Some(name) if program.ty(a).width() == 1 => name.clone(),
+        Some(name) => format!("({name}).{}", ["x", "y", "z"][k]),
+        None => printer.lane(a, k),
+    };
+    let v = |pos: u8, a: Id| at(pos, a, j);
     let g = |a: Id| grad(has, printer, a, j);
     match program.inst(id) {
         Inst::Point => Some(UNIT[j].into()),
@@ -148,7 +197,7 @@ fn lane_grad(printer: &Printer, has: &Grads, id: Id, j: usize) -> Option<String>
         Inst::Extract(vec, k) => grad(has, printer, vec, k as usize),
         Inst::Unary(op, a) => match op {
             Unary::Neg => g(a).map(|d| format!("-{d}")),
-            Unary::Abs => g(a).map(|d| format!("select({d}, -{d}, {} < 0.0)", v(a))),
+            Unary::Abs => g(a).map(|d| format!("select({d}, -{d}, {} < 0.0)", v(0, a))),
             Unary::Sqrt => g(a).map(|d| {
                 let r = printer.lane(id, j);
                 format!(
@@ -156,13 +205,13 @@ fn lane_grad(printer: &Printer, has: &Grads, id: Id, j: usize) -> Option<String>
                     literal(TINY)
                 )
             }),
-            Unary::Sin => scaled(g(a), &format!("cos{}", printer.reduced(&v(a)))),
-            Unary::Cos => scaled(g(a), &format!("(-sin{})", printer.reduced(&v(a)))),
+            Unary::Sin => scaled(g(a), &format!("cos{}", printer.reduced(&v(0, a)))),
+            Unary::Cos => scaled(g(a), &format!("(-sin{})", printer.reduced(&v(0, a)))),
             Unary::Round | Unary::Sign => None,
             Unary::Length => {
                 let width = program.ty(a).width();
                 let terms = (0..width).fold(None, |acc, k| {
-                    let t = scaled(grad(has, printer, a, k), &printer.lane(a, k));
+                    let t = scaled(grad(has, printer, a, k), &at(0, a, k));
                     sum(acc, t, false)
                 });
                 let r = printer.operand(id);
@@ -177,10 +226,10 @@ fn lane_grad(printer: &Printer, has: &Grads, id: Id, j: usize) -> Option<String>
         Inst::Binary(op, a, b) => match op {
             Binary::Add => sum(g(a), g(b), false),
             Binary::Sub => sum(g(a), g(b), true),
-            Binary::Mul => sum(scaled(g(a), &v(b)), scaled(g(b), &v(a)), false),
+            Binary::Mul => sum(scaled(g(a), &v(1, b)), scaled(g(b), &v(0, a)), false),
             Binary::Div => {
                 let r = printer.lane(id, j);
-                sum(g(a), scaled(g(b), &r), true).map(|n| format!("({n}) / {}", v(b)))
+                sum(g(a), scaled(g(b), &r), true).map(|n| format!("({n}) / {}", v(1, b)))
             }
             Binary::Min | Binary::Max => {
                 let (da, db) = (g(a), g(b));
@@ -192,15 +241,15 @@ fn lane_grad(printer: &Printer, has: &Grads, id: Id, j: usize) -> Option<String>
                     "select({}, {}, {} {cmp} {})",
                     or_zero(&da),
                     or_zero(&db),
-                    v(b),
-                    v(a)
+                    v(1, b),
+                    v(0, a)
                 ))
             }
             Binary::Dot => {
                 let width = program.ty(a).width();
                 (0..width).fold(None, |acc, k| {
-                    let da = scaled(grad(has, printer, a, k), &printer.lane(b, k));
-                    let db = scaled(grad(has, printer, b, k), &printer.lane(a, k));
+                    let da = scaled(grad(has, printer, a, k), &at(1, b, k));
+                    let db = scaled(grad(has, printer, b, k), &at(0, a, k));
                     sum(sum(acc, da, false), db, false)
                 })
             }
@@ -219,7 +268,11 @@ fn lane_grad(printer: &Printer, has: &Grads, id: Id, j: usize) -> Option<String>
                 "select({}, {}, {})",
                 or_zero(&df),
                 or_zero(&dt),
-                printer.operand(cond)
+                printer
+                    .arg_names
+                    .get(&(id, 2))
+                    .cloned()
+                    .unwrap_or_else(|| printer.operand(cond))
             ))
         }
     }

@@ -4,8 +4,9 @@
 //!
 //! Members whose instructions are the same up to their constants share a *form*: one function
 //! `{p}sdf_fN(p, b)` whose constants are read from the scene's table at `b`, in the order they
-//! occur. Each group is a function `{p}sdf_gN(p, q)` (and `_d` for the distance alone) that
-//! walks its tree of bounds from the table, nearest first for a union and in source order for
+//! occur. Each group is a function `{p}sdf_gN(p, q)` (and `_d` for the distance alone, and
+//! `_g` for the gradient with the distance, of forms and links printed with their gradients,
+//! where `sdf_grad` is asked for) that walks its tree of bounds from the table, nearest first for a union and in source order for
 //! a smooth union, as `sdf_dsl::program::group` describes, and calls each member's form. The
 //! table is one `array<f32>`: for each group its nodes (ten numbers each: the box's corners,
 //! the growth, whether exact, the children or the leaf's members), the members of its leaves,
@@ -25,6 +26,7 @@ use rustc_hash::FxHashMap as HashMap;
 use sdf_dsl::program::group::{Bound, Combine, MARGIN, NodeKind, SMOOTH_SLACK};
 use sdf_dsl::program::{Id, Inst, Program, Ty};
 
+use super::gradient::Given;
 use super::{Printer, UniformLayout, literal};
 
 /// The text for numbers no field reaches: WGSL has no infinity.
@@ -44,19 +46,24 @@ pub(crate) struct Groups {
 pub(crate) struct GroupCall {
     pub(crate) full: String,
     pub(crate) distance: String,
+    /// The gradient and distance (`vec4<f32>`, as `sdf_grad` returns), where asked for.
+    pub(crate) gradient: Option<String>,
 }
 
-/// A member's constants in occurrence order, and the text of its form's two functions' bodies
-/// (which identify the form).
+/// A member's constants in occurrence order, and the text of its form's functions' bodies
+/// (the first two identify the form; the gradient's follows from them).
 struct Cut {
     constants: Vec<f32>,
     full: String,
     distance: String,
+    /// The gradient and distance, `vec4<f32>`, where asked for.
+    gradient: Option<String>,
 }
 
 /// Prints the functions of the groups `used` of `program` (the others get none) reading the
 /// table through the function `table` (`fn(i: u32) -> f32`), adding every bound test and
-/// every member's primitives to the private `counter` if given.
+/// every member's primitives to the private `counter` if given; with `gradient`, each also
+/// as a function of the gradient (`_g`), for `sdf_grad`.
 pub(crate) fn print(
     program: &Program,
     used: &[bool],
@@ -64,6 +71,7 @@ pub(crate) fn print(
     prefix: &str,
     table: &str,
     counter: Option<&str>,
+    gradient: bool,
 ) -> Groups {
     let p = prefix;
     let sample = format!("{p}Sample");
@@ -81,7 +89,7 @@ pub(crate) fn print(
             continue;
         }
         for member in &group.members {
-            let cut = cut(&member.program, uniforms, table);
+            let cut = cut(&member.program, uniforms, table, gradient);
             let key = (cut.full.clone(), cut.distance.clone(), member.primitives);
             let next = forms.len() as u32;
             let form = *forms.entry(key).or_insert(next);
@@ -146,17 +154,19 @@ pub(crate) fn print(
             unbounded,
             unbounded_len: group.unbounded.len(),
         };
-        write_dispatch(&mut out, p, &name, &sample, &layout, &group_forms);
+        let variants = Variants::new(&sample, gradient);
+        write_dispatch(&mut out, p, &name, &variants, &layout, &group_forms);
         match &group.combine {
-            Combine::Union => write_union(&mut out, &name, &sample, p, &layout),
+            Combine::Union => write_union(&mut out, &name, &variants, p, &layout),
             Combine::SmoothUnion { k, link } => {
-                write_link(&mut out, &name, &sample, link);
+                write_link(&mut out, &name, &sample, link, gradient);
                 let skip = (*k as f64 * (1.0 + SMOOTH_SLACK)) as f32;
-                write_smooth(&mut out, &name, &sample, p, &layout, skip.next_up());
+                write_smooth(&mut out, &name, &variants, p, &layout, skip.next_up());
             }
         }
         calls.push(Some(GroupCall {
             distance: format!("{name}_d"),
+            gradient: gradient.then(|| format!("{name}_g")),
             full: name,
         }));
     }
@@ -220,7 +230,7 @@ fn read(table: &str, k: usize, ty: Ty) -> String {
 }
 
 /// A member's form: its bodies with every constant operand read from the table.
-fn cut(member: &Program, uniforms: Option<&UniformLayout>, table: &str) -> Cut {
+fn cut(member: &Program, uniforms: Option<&UniformLayout>, table: &str, gradient: bool) -> Cut {
     let mut printer = Printer::new(member, uniforms);
     let mut constants = Vec::new();
     let out = member.outputs();
@@ -260,16 +270,34 @@ fn cut(member: &Program, uniforms: Option<&UniformLayout>, table: &str) -> Cut {
     let mut distance = body(&mut printer, &[out.distance]);
     let d = result(&printer, &mut constants, out.distance);
     writeln!(distance, "    return {d};").unwrap();
+    let constant_distance = is_constant(member, out.distance).then(|| d.clone());
     let mut full = body(&mut printer, &[out.distance, out.color]);
     let (d, c) = (
         result(&printer, &mut constants, out.distance),
         result(&printer, &mut constants, out.color),
     );
     writeln!(full, "    return RESULT({d}, {c});").unwrap();
+    let gradient = gradient.then(|| {
+        let mut text = String::new();
+        let ret = match constant_distance {
+            Some(d) => format!("vec4<f32>(vec3<f32>(0.0), {d})"),
+            None => {
+                let given = HashMap::default();
+                let (stmts, ret) = super::gradient::statements(&mut printer, out.distance, &given);
+                for s in stmts {
+                    writeln!(text, "    let {} = {};", s.name, s.text).unwrap();
+                }
+                ret
+            }
+        };
+        writeln!(text, "    return {ret};").unwrap();
+        renumbered(&text)
+    });
     Cut {
         constants,
         full: renumbered(&full),
         distance: renumbered(&distance),
+        gradient,
     }
 }
 
@@ -305,6 +333,7 @@ impl Cut {
             constants: Vec::new(),
             full: rewrite(&self.full),
             distance: rewrite(&self.distance),
+            gradient: self.gradient.as_deref().map(rewrite),
         }
     }
 }
@@ -368,6 +397,54 @@ fn write_form(
         cut.distance
     )
     .unwrap();
+    if let Some(gradient) = &cut.gradient {
+        writeln!(
+            out,
+            "fn {p}sdf_f{n}_g(p: vec3<f32>, b: u32) -> vec4<f32> {{\n{count}{gradient}}}\n"
+        )
+        .unwrap();
+    }
+}
+
+/// The functions printed of each group and form: what they return (full, distance alone,
+/// and where asked for the gradient with the distance), by suffix.
+struct Variants(Vec<Variant>);
+
+struct Variant {
+    suffix: &'static str,
+    ty: String,
+    /// The distance of a value `x` of this type, for `x` the text.
+    distance: fn(&str) -> String,
+    /// A value of this type with distance `d`, nothing else.
+    of: fn(&str, &str) -> String,
+}
+
+impl Variants {
+    fn new(sample: &str, gradient: bool) -> Variants {
+        let mut all = vec![
+            Variant {
+                suffix: "",
+                ty: sample.to_string(),
+                distance: |x| format!("{x}.distance"),
+                of: |sample, d| format!("{sample}({d}, vec3<f32>(0.0))"),
+            },
+            Variant {
+                suffix: "_d",
+                ty: "f32".into(),
+                distance: |x| x.to_string(),
+                of: |_, d| d.to_string(),
+            },
+        ];
+        if gradient {
+            all.push(Variant {
+                suffix: "_g",
+                ty: "vec4<f32>".into(),
+                distance: |x| format!("{x}.w"),
+                of: |_, d| format!("vec4<f32>(0.0, 0.0, 0.0, {d})"),
+            });
+        }
+        Variants(all)
+    }
 }
 
 /// Rounds outward, so the f32 box holds the f64 one.
@@ -431,24 +508,19 @@ fn write_lower(out: &mut String, p: &str, t: &str, counter: Option<&str>) {
     .unwrap();
 }
 
-/// `{name}_member(p, m)` and `{name}_member_d(p, m)`: member `m` by its form.
+/// `{name}_member(p, m)`, `{name}_member_d(p, m)` (and `_g`): member `m` by its form.
 fn write_dispatch(
     out: &mut String,
     prefix: &str,
     name: &str,
-    sample: &str,
+    variants: &Variants,
     layout: &Layout,
     forms: &[u32],
 ) {
     let t = layout.table;
-    for (suffix, ty, none) in [
-        (
-            "",
-            sample.to_string(),
-            format!("{sample}(0.0, vec3<f32>(0.0))"),
-        ),
-        ("_d", "f32".to_string(), "0.0".to_string()),
-    ] {
+    for v in &variants.0 {
+        let (suffix, ty) = (v.suffix, &v.ty);
+        let none = (v.of)(ty, "0.0");
         writeln!(
             out,
             "fn {name}_member{suffix}(p: vec3<f32>, m: u32) -> {ty} {{
@@ -474,22 +546,12 @@ fn write_dispatch(
 }
 
 /// The union's walk, nearest subtree first, the earlier member on ties.
-fn write_union(out: &mut String, name: &str, sample: &str, p: &str, l: &Layout) {
+fn write_union(out: &mut String, name: &str, variants: &Variants, p: &str, l: &Layout) {
     let t = l.table;
-    for (suffix, ty, get, best_init) in [
-        (
-            "",
-            sample.to_string(),
-            "s.distance",
-            format!("{sample}({HUGE}, vec3<f32>(0.0))"),
-        ),
-        ("_d", "f32".to_string(), "s", HUGE.to_string()),
-    ] {
-        let best_d = if suffix.is_empty() {
-            "best.distance"
-        } else {
-            "best"
-        };
+    for v in &variants.0 {
+        let (suffix, ty) = (v.suffix, &v.ty);
+        let (get, best_d) = ((v.distance)("s"), (v.distance)("best"));
+        let best_init = (v.of)(ty, HUGE);
         writeln!(
             out,
             "fn {name}{suffix}(p: vec3<f32>, q: vec3<f32>) -> {ty} {{
@@ -561,8 +623,9 @@ fn write_union(out: &mut String, name: &str, sample: &str, p: &str, l: &Layout) 
 }
 
 /// `{name}_link(acc, s)` and `{name}_link_d(a, b)`: one link of the smooth union's chain, as
-/// the Program writes it.
-fn write_link(out: &mut String, name: &str, sample: &str, link: &Program) {
+/// the Program writes it; with `gradient`, `{name}_link_g(acc, s)` of the gradients and
+/// distances (`vec4<f32>`), by the chain rule through the link.
+fn write_link(out: &mut String, name: &str, sample: &str, link: &Program, gradient: bool) {
     let mut printer = Printer::new(link, None);
     let names = ["a", "b", "ca.x", "ca.y", "ca.z", "cb.x", "cb.y", "cb.z"];
     for id in link.ids() {
@@ -605,28 +668,45 @@ fn write_link(out: &mut String, name: &str, sample: &str, link: &Program) {
         printer.operand(out_ids.color)
     )
     .unwrap();
+    if gradient {
+        // Operands a and b (parameters 0 and 1) carry the gradients ga and gb.
+        let given: HashMap<Id, Given> = link
+            .ids()
+            .filter_map(|id| match link.inst(id) {
+                Inst::Param(n @ (0 | 1)) => {
+                    Some((id, Given::Seed(["ga", "gb"][n as usize].into())))
+                }
+                _ => None,
+            })
+            .collect();
+        let (stmts, ret) = super::gradient::statements(&mut printer, out_ids.distance, &given);
+        let mut text = String::new();
+        for s in stmts {
+            writeln!(text, "    let {} = {};", s.name, s.text).unwrap();
+        }
+        writeln!(
+            out,
+            "fn {name}_link_g(acc: vec4<f32>, s: vec4<f32>) -> vec4<f32> {{
+    let a = acc.w;
+    let b = s.w;
+    let ga = acc.xyz;
+    let gb = s.xyz;
+{text}    return {ret};
+}}
+"
+        )
+        .unwrap();
+    }
 }
 
 /// The smooth union's fold in source order, skipping runs of members that leave it unchanged.
-fn write_smooth(out: &mut String, name: &str, sample: &str, p: &str, l: &Layout, skip: f32) {
+fn write_smooth(out: &mut String, name: &str, variants: &Variants, p: &str, l: &Layout, skip: f32) {
     let t = l.table;
     let skip = literal(skip);
-    for (suffix, ty, acc_d, init, link) in [
-        (
-            "",
-            sample.to_string(),
-            "acc.distance",
-            format!("{sample}(0.0, vec3<f32>(0.0))"),
-            format!("{name}_link(acc, s)"),
-        ),
-        (
-            "_d",
-            "f32".to_string(),
-            "acc",
-            "0.0".to_string(),
-            format!("{name}_link_d(acc, s)"),
-        ),
-    ] {
+    for v in &variants.0 {
+        let (suffix, ty) = (v.suffix, &v.ty);
+        let (acc_d, init) = ((v.distance)("acc"), (v.of)(ty, "0.0"));
+        let link = format!("{name}_link{suffix}(acc, s)");
         writeln!(
             out,
             "fn {name}{suffix}(p: vec3<f32>, q: vec3<f32>) -> {ty} {{

@@ -14,6 +14,7 @@ mod outline;
 
 use std::fmt::Write;
 
+use rustc_hash::FxHashMap as HashMap;
 use sdf_dsl::program::group::Outside;
 use sdf_dsl::program::{Binary, Id, Inst, Program, Ty, Unary};
 
@@ -206,6 +207,7 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
         p,
         &table_at,
         counter.as_deref(),
+        options.gradient,
     );
     let table = (!groups.table.is_empty()).then(|| {
         let binding = match options.table {
@@ -284,12 +286,20 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
     }
 
     if let Some(name) = &sdf_grad {
-        // The gradient evaluates the whole Program, groups unpruned.
-        let counted = match &counter {
-            Some(c) => format!("    {c} += {}u;\n", program.primitives()),
-            None => String::new(),
-        };
-        let (body, ret) = gradient::statements(&mut printer, out.distance);
+        // Each group's output, with its gradient, from its pruned walk (which counts its own).
+        let given: HashMap<Id, gradient::Given> = program
+            .groups()
+            .iter()
+            .zip(&groups.calls)
+            .filter_map(|(group, call)| {
+                let function = call.as_ref()?.gradient.clone()?;
+                let distance = group.own_outputs()[0]?;
+                let point = group.point;
+                Some((distance, gradient::Given::Call { function, point }))
+            })
+            .collect();
+        let counted = count_outside(&[out.distance]);
+        let (body, ret) = gradient::statements(&mut printer, out.distance, &given);
         chunk::function(&mut src, name, "vec4<f32>", &counted, body, &ret);
     }
     src.truncate(src.trim_end().len() + 1);
