@@ -24,17 +24,13 @@ use sdf_runtime::march::{Lighting, Method, Picture, View};
 mod timing;
 use timing::{Run, interleaved};
 
+#[path = "../benches/shared/variants.rs"]
+mod variants;
+use variants::edited;
+
 /// Rounds of blocks of frames per variant.
 const ROUNDS: usize = 7;
 const BLOCK: usize = 20;
-
-/// `source` with each `(from, to)` replaced, which must be there.
-fn edited(source: &str, edits: &[(&str, &str)]) -> String {
-    edits.iter().fold(source.to_string(), |s, (from, to)| {
-        assert!(s.contains(from), "the kernel no longer contains `{from}`");
-        s.replace(from, to)
-    })
-}
 
 fn vec3(v: Vec3) -> String {
     format!("vec3<f32>({:?}, {:?}, {:?})", v.x, v.y, v.z)
@@ -42,14 +38,7 @@ fn vec3(v: Vec3) -> String {
 
 fn main() {
     let gpu = Gpu::new().expect("a GPU adapter");
-    let only = std::env::args().nth(1).filter(|s| s != "all");
-    let (w, h) = std::env::args()
-        .nth(2)
-        .and_then(|s| {
-            let (w, h) = s.split_once('x')?;
-            Some((w.parse().ok()?, h.parse().ok()?))
-        })
-        .unwrap_or((1920, 1080));
+    let (only, (w, h)) = variants::args();
     println!(
         "{}, {w} x {h}, pictures, median of {ROUNDS} blocks of {BLOCK} frames",
         gpu.adapter()

@@ -20,28 +20,17 @@ use sdf_runtime::march::{Lighting, Method, View};
 mod timing;
 use timing::{Run, interleaved};
 
+#[path = "../benches/shared/variants.rs"]
+mod variants;
+use variants::edited;
+
 /// Rounds of blocks of frames per variant.
 const ROUNDS: usize = 4;
 const BLOCK: usize = 4;
 
-/// `source` with each `(from, to)` replaced, which must be there.
-fn without(source: &str, edits: &[(&str, &str)]) -> String {
-    edits.iter().fold(source.to_string(), |s, (from, to)| {
-        assert!(s.contains(from), "the kernel no longer contains `{from}`");
-        s.replace(from, to)
-    })
-}
-
 fn main() {
     let gpu = Gpu::new().expect("a GPU adapter");
-    let only = std::env::args().nth(1).filter(|s| s != "all");
-    let (w, h) = std::env::args()
-        .nth(2)
-        .and_then(|s| {
-            let (w, h) = s.split_once('x')?;
-            Some((w.parse().ok()?, h.parse().ok()?))
-        })
-        .unwrap_or((1920, 1080));
+    let (only, (w, h)) = variants::args();
     println!(
         "{}, {w} x {h}, median of {ROUNDS} blocks of {BLOCK} frames",
         gpu.adapter()
@@ -71,7 +60,7 @@ fn main() {
         let adaptive = emit(Method::Adaptive);
         let a = adaptive.source.as_str();
         let shape = |x: u32, y: u32| {
-            without(
+            edited(
                 a,
                 &[(
                     "const WORKGROUP_X: u32 = 8u;\nconst WORKGROUP_Y: u32 = 8u;",
@@ -86,12 +75,12 @@ fn main() {
             ("workgroups 16 x 8", shape(16, 8), Method::Adaptive),
             ("workgroups 8 x 4", shape(8, 4), Method::Adaptive),
             ("workgroups 16 x 16", shape(16, 16), Method::Adaptive),
-            ("constant omega", without(a, &[omega]), Method::Adaptive),
-            ("no overlap test", without(a, &[overlap]), Method::Adaptive),
-            ("no refinement", without(a, &[refine]), Method::Adaptive),
+            ("constant omega", edited(a, &[omega]), Method::Adaptive),
+            ("no overlap test", edited(a, &[overlap]), Method::Adaptive),
+            ("no refinement", edited(a, &[refine]), Method::Adaptive),
             (
                 "one division",
-                without(
+                edited(
                     a,
                     &[(
                         "let fall = (d_a - d) * frame.step_scale / max(t - t_a, TINY);\n    let k = min(max(fall, -0.5), 1.0);\n    return min(max(2.0 * ADAPTIVE_SAFETY / (1.0 + k), 1.0), OMEGA_MAX);",
@@ -102,7 +91,7 @@ fn main() {
             ),
             (
                 "omega one step late",
-                without(
+                edited(
                     a,
                     &[
                         (
@@ -123,7 +112,7 @@ fn main() {
             ),
             (
                 "none of the three",
-                without(a, &[(choose_omega, "omega = 1.0;"), overlap, refine]),
+                edited(a, &[(choose_omega, "omega = 1.0;"), overlap, refine]),
                 Method::Adaptive,
             ),
         ];

@@ -261,29 +261,7 @@ impl Renderer<'_> {
     /// (`examples/frame_costs.rs`).
     #[doc(hidden)]
     pub fn with_picture_wgsl(mut self, source: &str) -> Result<Self, GpuError> {
-        let Some((lighting, method, program)) = self.compiled.as_ref() else {
-            return Err(GpuError::Runtime(
-                "a picture kernel needs the renderer's Program".into(),
-            ));
-        };
-        let generated = kernel::emit_kernel(
-            program,
-            &KernelOptions {
-                lighting: *lighting,
-                method: *method,
-                stage: Stage::Picture,
-            },
-        )?;
-        let wgsl = wgpu::ShaderSource::Wgsl(source.into());
-        let (stage_kernel, made) = StageKernel::new(
-            self.gpu,
-            source,
-            wgsl,
-            generated.scene.uniforms,
-            generated.scene.table.as_ref(),
-        )?;
-        self.picture = Some(stage_kernel);
-        self.pipelines += made as usize;
+        self.picture = Some(self.build_stage(Stage::Picture, Some(source))?);
         Ok(self)
     }
 
@@ -746,37 +724,55 @@ impl Renderer<'_> {
 
     /// The kernel of `stage`, compiled the first time it is asked for.
     fn kernel(&mut self, stage: Stage) -> Result<&mut StageKernel, GpuError> {
-        let slot = match stage {
-            Stage::Picture => &mut self.picture,
-            _ => &mut self.records,
-        };
-        if slot.is_none() {
-            let Some((lighting, method, program)) =
-                self.compiled.as_ref().filter(|_| self.generated)
-            else {
+        if self.slot(stage).is_none() {
+            if !self.generated {
                 return Err(GpuError::Runtime(
                     "a renderer from WGSL renders full records only".into(),
                 ));
-            };
-            let kernel = kernel::emit_kernel(
-                program,
-                &KernelOptions {
-                    lighting: *lighting,
-                    method: *method,
-                    stage,
-                },
-            )?;
-            let (stage_kernel, made) = StageKernel::new(
-                self.gpu,
-                &kernel.source,
-                naga_source(kernel.module),
-                kernel.scene.uniforms,
-                kernel.scene.table.as_ref(),
-            )?;
-            *slot = Some(stage_kernel);
-            self.pipelines += made as usize;
+            }
+            let kernel = self.build_stage(stage, None)?;
+            *self.slot(stage) = Some(kernel);
         }
-        Ok(slot.as_mut().expect("compiled above"))
+        Ok(self.slot(stage).as_mut().expect("compiled above"))
+    }
+
+    fn slot(&mut self, stage: Stage) -> &mut Option<StageKernel> {
+        match stage {
+            Stage::Picture => &mut self.picture,
+            _ => &mut self.records,
+        }
+    }
+
+    /// The generated kernel of `stage` for the Program this renderer was compiled for, or
+    /// `text` in its place (WGSL with its interface, binding what it binds), counting the
+    /// pipeline if made.
+    fn build_stage(&mut self, stage: Stage, text: Option<&str>) -> Result<StageKernel, GpuError> {
+        let Some((lighting, method, program)) = self.compiled.as_ref() else {
+            return Err(GpuError::Runtime(
+                "a generated kernel needs the renderer's Program".into(),
+            ));
+        };
+        let kernel = kernel::emit_kernel(
+            program,
+            &KernelOptions {
+                lighting: *lighting,
+                method: *method,
+                stage,
+            },
+        )?;
+        let (source, wgsl) = match text {
+            Some(text) => (text, wgpu::ShaderSource::Wgsl(text.into())),
+            None => (kernel.source.as_str(), naga_source(kernel.module)),
+        };
+        let (stage_kernel, made) = StageKernel::new(
+            self.gpu,
+            source,
+            wgsl,
+            kernel.scene.uniforms,
+            kernel.scene.table.as_ref(),
+        )?;
+        self.pipelines += made as usize;
+        Ok(stage_kernel)
     }
 }
 
