@@ -315,15 +315,15 @@ impl Renderer<'_> {
             })?;
             let records = gpu.map(&staging, bytes)?;
             wall_ms += start.elapsed().as_secs_f64() * 1e3;
-            primitive_evaluations += records
-                .chunks_exact(PIXEL_SIZE)
-                .map(|r| {
-                    bytemuck::pod_read_unaligned::<kernel::Pixel>(r).primitive_evaluations as u64
-                })
-                .sum::<u64>();
-            pixels.extend(
-                kernel::decode_pixels(&records).map_err(|e| GpuError::Runtime(e.to_string()))?,
-            );
+            for bytes in records.chunks_exact(PIXEL_SIZE) {
+                let record: kernel::Pixel = bytemuck::pod_read_unaligned(bytes);
+                primitive_evaluations += record.primitive_evaluations as u64;
+                pixels.push(
+                    record
+                        .decode()
+                        .map_err(|e| GpuError::Runtime(e.to_string()))?,
+                );
+            }
             if timer.is_none() {
                 ms = wall_ms;
             }
