@@ -15,8 +15,8 @@ use super::{Gpu, GpuError, Timer};
 /// Uniform slots are this far apart (wgpu's largest uniform offset alignment).
 const SLOT: u64 = 256;
 
-/// One stage's pipeline, the layout it shares with every kernel, and its resources for the
-/// last image size.
+/// One stage's pipelines (its pixels' and its pre-pass's), the layout it shares with every
+/// kernel, and its resources for the last image size.
 pub(super) struct StageKernel {
     pub(super) passes: Passes,
     pub(super) frame_layout: wgpu::BindGroupLayout,
