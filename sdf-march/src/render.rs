@@ -12,16 +12,13 @@ use super::{
 use sdf_dsl::eval::{Dual, Evaluator, Tape, Wanted};
 use sdf_dsl::program::Program;
 
-/// The tapes a render evaluates: the distance alone (marching, normals, shadows), the
-/// distance with the colour (once per hit), and the distance for its gradient (normals by
-/// forward differentiation).
+/// The tapes a render evaluates: the distance alone (marching, normals, shadows, and in
+/// dual numbers the gradient: pruned as the kernel's `sdf_grad` is, each group's walk of
+/// gradients deciding as its walk of distances does, so that the mirror evaluates and counts
+/// what the GPU does) and the distance with the colour (once per hit).
 pub struct Tapes {
     distance: Tape,
     colored: Tape,
-    /// Pruned where the distance is, as the kernel's `sdf_grad` is (each group's walk of
-    /// gradients decides as its walk of distances does), so that the mirror evaluates and
-    /// counts what the GPU does; pruned or not, its bits are the same.
-    gradient: Tape,
 }
 
 impl Tapes {
@@ -31,7 +28,6 @@ impl Tapes {
         Tapes {
             distance: tape(program, Wanted::Distance),
             colored: tape(program, Wanted::DistanceAndColor),
-            gradient: tape(program, Wanted::Distance),
         }
     }
 
@@ -44,7 +40,7 @@ impl Tapes {
         Field {
             distance: self.distance.evaluator_with(params),
             colored: self.colored.evaluator_with(params),
-            gradient: self.gradient.evaluator_with(params),
+            gradient: self.distance.evaluator_with(params),
             evaluations: 0,
         }
     }

@@ -26,6 +26,15 @@ pub(crate) struct Stmt {
 }
 
 /// The identifiers an expression reads (not field or swizzle names after a `.`).
+/// The statements as `let` lines of a function body.
+pub(crate) fn lets(stmts: &[Stmt]) -> String {
+    let mut text = String::new();
+    for s in stmts {
+        writeln!(text, "    let {} = {};", s.name, s.text).unwrap();
+    }
+    text
+}
+
 fn identifiers(text: &str) -> impl Iterator<Item = &str> {
     let bytes = text.as_bytes();
     let mut i = 0;
@@ -84,9 +93,7 @@ pub(crate) fn function(
     out.push_str(&parts);
     writeln!(out, "fn {name}(p: vec3<f32>) -> {ret_ty} {{").unwrap();
     out.push_str(prologue);
-    for s in &body {
-        writeln!(out, "    let {} = {};", s.name, s.text).unwrap();
-    }
+    out.push_str(&lets(&body));
     writeln!(out, "    return {ret};\n}}\n").unwrap();
 }
 
@@ -163,9 +170,7 @@ fn split(parts: &mut String, prefix: &str, stmts: &[Stmt], ret: &str) -> Option<
             // One value leaves the part: return it as it is.
             let (name, ty) = (&stmts[only].name, &stmts[only].ty);
             writeln!(parts, "fn {part_fn}({}) -> {ty} {{", params.join(", ")).unwrap();
-            for s in &stmts[range] {
-                writeln!(parts, "    let {} = {};", s.name, s.text).unwrap();
-            }
+            parts.push_str(&lets(&stmts[range]));
             writeln!(parts, "    return {name};\n}}\n").unwrap();
             calls.push(Stmt {
                 name: name.clone(),
@@ -181,9 +186,7 @@ fn split(parts: &mut String, prefix: &str, stmts: &[Stmt], ret: &str) -> Option<
         }
         writeln!(parts, "}}\n").unwrap();
         writeln!(parts, "fn {part_fn}({}) -> {part_ty} {{", params.join(", ")).unwrap();
-        for s in &stmts[range] {
-            writeln!(parts, "    let {} = {};", s.name, s.text).unwrap();
-        }
+        parts.push_str(&lets(&stmts[range]));
         let fields: Vec<&str> = exports.iter().map(|&i| stmts[i].name.as_str()).collect();
         writeln!(parts, "    return {part_ty}({});\n}}\n", fields.join(", ")).unwrap();
         // The part's result is named after its function (unique, and never a value name).

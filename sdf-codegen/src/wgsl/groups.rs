@@ -26,6 +26,7 @@ use rustc_hash::FxHashMap as HashMap;
 use sdf_dsl::program::group::{Bound, Combine, MARGIN, NodeKind, SMOOTH_SLACK};
 use sdf_dsl::program::{Id, Inst, Program, Ty};
 
+use super::chunk::lets;
 use super::gradient::Given;
 use super::{Printer, UniformLayout, literal};
 
@@ -260,13 +261,7 @@ fn cut(member: &Program, uniforms: Option<&UniformLayout>, table: &str, gradient
             printer.operand(id)
         }
     };
-    let body = |printer: &mut Printer, roots: &[Id]| {
-        let mut text = String::new();
-        for s in printer.statements(roots, true) {
-            writeln!(text, "    let {} = {};", s.name, s.text).unwrap();
-        }
-        text
-    };
+    let body = |printer: &mut Printer, roots: &[Id]| lets(&printer.statements(roots, true));
     let mut distance = body(&mut printer, &[out.distance]);
     let d = result(&printer, &mut constants, out.distance);
     writeln!(distance, "    return {d};").unwrap();
@@ -278,16 +273,12 @@ fn cut(member: &Program, uniforms: Option<&UniformLayout>, table: &str, gradient
     );
     writeln!(full, "    return RESULT({d}, {c});").unwrap();
     let gradient = gradient.then(|| {
-        let mut text = String::new();
-        let ret = match constant_distance {
-            Some(d) => format!("vec4<f32>(vec3<f32>(0.0), {d})"),
+        let (mut text, ret) = match constant_distance {
+            Some(d) => (String::new(), format!("vec4<f32>(vec3<f32>(0.0), {d})")),
             None => {
                 let given = HashMap::default();
                 let (stmts, ret) = super::gradient::statements(&mut printer, out.distance, &given);
-                for s in stmts {
-                    writeln!(text, "    let {} = {};", s.name, s.text).unwrap();
-                }
-                ret
+                (lets(&stmts), ret)
             }
         };
         writeln!(text, "    return {ret};").unwrap();
@@ -639,13 +630,7 @@ fn write_link(out: &mut String, name: &str, sample: &str, link: &Program, gradie
         }
     }
     let out_ids = link.outputs();
-    let body = |printer: &mut Printer, roots: &[Id]| {
-        let mut text = String::new();
-        for s in printer.statements(roots, true) {
-            writeln!(text, "    let {} = {};", s.name, s.text).unwrap();
-        }
-        text
-    };
+    let body = |printer: &mut Printer, roots: &[Id]| lets(&printer.statements(roots, true));
     let distance = body(&mut printer, &[out_ids.distance]);
     writeln!(
         out,
@@ -680,10 +665,7 @@ fn write_link(out: &mut String, name: &str, sample: &str, link: &Program, gradie
             })
             .collect();
         let (stmts, ret) = super::gradient::statements(&mut printer, out_ids.distance, &given);
-        let mut text = String::new();
-        for s in stmts {
-            writeln!(text, "    let {} = {};", s.name, s.text).unwrap();
-        }
+        let text = lets(&stmts);
         writeln!(
             out,
             "fn {name}_link_g(acc: vec4<f32>, s: vec4<f32>) -> vec4<f32> {{

@@ -499,9 +499,7 @@ impl<'a> Printer<'a> {
             }
             let body = self.statements(&[first.output], true);
             writeln!(out, "fn {name}({}) -> f32 {{", params.join(", ")).unwrap();
-            for s in &body {
-                writeln!(out, "    let {} = {};", s.name, s.text).unwrap();
-            }
+            out.push_str(&chunk::lets(&body));
             writeln!(out, "    return {};\n}}\n", self.operand(first.output)).unwrap();
             self.arg_names.clear();
             for instance in &helper.instances {

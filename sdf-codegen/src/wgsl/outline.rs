@@ -12,7 +12,7 @@
 
 use rustc_hash::FxHashMap as HashMap;
 
-use sdf_dsl::program::{Binary, Id, Inst, Program, Ty};
+use sdf_dsl::program::{Id, Inst, Program, Ty};
 
 /// Cones larger than this are not outlined (and not even collected: a union chain's cone is
 /// the whole program, and collecting it for every link would be quadratic).
@@ -111,8 +111,8 @@ fn canonical(program: &Program, cone: &[Id]) -> (Vec<Canon>, Vec<Id>, Vec<Occurr
             .collect();
         // Commutative operands in a fixed order (internal values by position, leaves first),
         // so that instances built with their operands either way round compare equal (not
-        // `min` and `max`, whose first operand wins ties).
-        if let Inst::Binary(Binary::Add | Binary::Mul | Binary::Dot, ..) = inst {
+        // `min` and `max`, whose first operand wins ties: `Binary::commutes`).
+        if matches!(inst, Inst::Binary(op, ..) if op.commutes()) {
             let key = |a: &(u8, Id)| match index.get(&a.1) {
                 Some(&i) => (2, i, 0),
                 None if matches!(program.inst(a.1), Inst::Point) => (0, 0, 0),

@@ -113,7 +113,7 @@ impl Binary {
     /// Whether the operands may be swapped. Not `Min` and `Max`: on a tie they return their
     /// first operand, whose derivative (and sign of zero) may differ from the second's, and
     /// a union's chain keeps the earlier member on ties, as its pruned evaluation does.
-    fn commutes(self) -> bool {
+    pub fn commutes(self) -> bool {
         matches!(self, Binary::Add | Binary::Mul | Binary::Dot)
     }
 }

@@ -63,12 +63,13 @@ impl Gpu {
         } else {
             &["main"]
         };
-        let mut made = self.pipelines_of("raymarch", source, Some(&layouts), entry_points)?;
-        let prepass = (made.len() == 2).then(|| made.remove(1));
+        let mut made = self
+            .pipelines_of("raymarch", source, Some(&layouts), entry_points)?
+            .into_iter();
         let made = KernelPipeline {
             passes: Passes {
-                main: made.remove(0),
-                prepass,
+                main: made.next().expect("a pipeline of `main`"),
+                prepass: made.next(),
             },
             frame_layout,
             scene_layout,
