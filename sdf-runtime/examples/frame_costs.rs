@@ -8,7 +8,8 @@
 //! cost counters, the normal's six evaluations in a loop (the anchor writes six calls). The
 //! variants of the default ask what its pre-pass and its loop cost: the pre-pass run but its
 //! starts ignored, and the loop without over-relaxation (ω = 1, so the overlap test folds away), the refinement kept:
-//! a correct marcher.
+//! a correct marcher. Two floors say what a frame costs that marches nothing: every pixel
+//! written with a constant, alone and after the pre-pass.
 //!
 //! `cargo run --release -p sdf-runtime --example frame_costs [SCENE|all [WIDTHxHEIGHT]]` (on a
 //! real GPU; `scripts/device-bench` runs it).
@@ -62,6 +63,17 @@ fn main() {
         "omega = adaptive_omega(accepted, t_a, d_a, t, d);",
         "omega = 1.0;",
     );
+    // The frame path's fixed cost: every pixel written, nothing marched.
+    let floor = (
+        "    let pixel = render_pixel(px);\n    add_costs(pixel.evaluations, pixel.primitive_evaluations);\n    picture[i] = texel(pixel);",
+        "    picture[i] = 0xff000000u;",
+    );
+    // The anchor's loop bounds as constants, not read from the frame uniform.
+    let constant_bounds = [
+        ("i < frame.max_steps", "i < 100u"),
+        ("d < frame.epsilon", "d < 0.001"),
+        ("t > frame.max_dist", "t > 100.0"),
+    ];
     let starts_ignored = (
         "return starts[tile.y * tiles_across() + tile.x].t;",
         "return min(starts[tile.y * tiles_across() + tile.x].t, 0.0);",
@@ -125,6 +137,18 @@ fn main() {
                 false,
             ),
             (
+                "sphere, loop bounds as constants",
+                edited(s, &constant_bounds),
+                Method::Sphere,
+                false,
+            ),
+            (
+                "floor: a constant written, no march",
+                edited(s, &[floor]),
+                Method::Sphere,
+                false,
+            ),
+            (
                 "sphere, all three (no counters)",
                 edited(s, &all_three),
                 Method::Sphere,
@@ -132,6 +156,12 @@ fn main() {
             ),
             ("adaptive (default)", a.into(), Method::Adaptive, true),
             ("adaptive, no pre-pass", a.into(), Method::Adaptive, false),
+            (
+                "floor with the pre-pass run",
+                edited(a, &[floor]),
+                Method::Adaptive,
+                true,
+            ),
             (
                 "adaptive, pre-pass run, starts ignored",
                 edited(a, &[starts_ignored]),
