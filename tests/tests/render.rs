@@ -377,6 +377,37 @@ fn an_overlap_test_decided_by_rounding_is_explained_and_nothing_else_is() {
     assert!(report.explained_fraction() <= 0.01, "{}", report.summary());
 }
 
+/// Where a rounding decided a tie, the two marches may end on different surfaces, and the
+/// candidate's hit is explained only where the f64 field reads a surface there. Measured: at
+/// pixel (35, 30) of the 10,000-primitive grid at 64 x 48 (the default method), the f64
+/// reference's refinement takes a secant step of 0.678 from a sample reading 0.128 over a
+/// sliver of a box (the field changes sign at 89.875 and 90.303) and lands at 90.376 with
+/// |d| under ε; the f32 march's landing reads just over ε, so it goes on as a graze and hits
+/// the sliver's front at 89.874, the first root.
+#[test]
+fn a_march_that_a_rounding_sent_to_another_surface_is_explained_only_on_a_surface() {
+    use sdf_runtime::check::{Category, check_pixel};
+    let scene = sdf_tests::scenes::grid(10_000);
+    let program = sdf_dsl::lower(&scene.shape).expect("lowers");
+    let view = View::of_scene(&scene, 64, 48);
+    let mut candidate = march::render::<f32>(&program, &view).expect("renders");
+    let (x, y) = (35, 30);
+    let at = (y * view.width + x) as usize;
+    assert!(
+        (candidate.pixels[at].ray.t - 89.874).abs() < 1e-3,
+        "the f32 march now hits at {}",
+        candidate.pixels[at].ray.t
+    );
+    // (One pixel: the check of the whole image takes 40 s in a debug build, 7 s in release,
+    // and passes.)
+    let (category, mismatch) = check_pixel(&program, &view, &candidate, x, y).expect("checks");
+    assert!(category.explained(), "{category:?}: {mismatch:?}");
+    // The same ray ending inside the sliver, off its surface, is not explained.
+    candidate.pixels[at].ray.t = 90.0;
+    let (category, _) = check_pixel(&program, &view, &candidate, x, y).expect("checks");
+    assert_eq!(category, Category::Unexplained);
+}
+
 #[test]
 fn an_ill_conditioned_refinement_is_explained_and_nothing_else_is() {
     // Measured: at pixel (360, 199) of `examples/prisms.sdf` at 400 x 300 the relaxed

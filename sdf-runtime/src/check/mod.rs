@@ -22,7 +22,11 @@
 //! - **Depth** of a hit must be within the pixel's bound, explained only where the
 //!   candidate hit at one of the reference's grazes (within a footprint of a sample in the
 //!   graze band) and the reference passed it to hit a surface behind: the outcome of the
-//!   graze was then decided by a rounding, as above. Both marches stop where the field
+//!   graze was then decided by a rounding, as above; or where the reference found one of the
+//!   ties above, so that a rounding chose the march's way, and the candidate's hit is on a
+//!   surface in f64 too (the field reads there within the stopping threshold and the
+//!   reading's error of zero): an uncertified step, such as a refinement's secant step over
+//!   a sliver, may then land beyond a surface in one march and not in the other. Both marches stop where the field
 //!   reads below ε, after reading at least ε one step before (the chapter's loop) or on
 //!   either side of the surface (a refinement, which ends below ε in absolute value); along
 //!   the ray the field falls at the slope `s = |∇f · rd|`, so the two stopping points are
@@ -56,7 +60,7 @@ use sdf_dsl::eval::{Bounded, Tape, WgslF32};
 use sdf_dsl::program::Program;
 use sdf_march::shade::{self, gradient_estimate};
 use sdf_march::{
-    Marching, NormalMethod, Outcome, Pixel, Render, Sample, Shading, Shadows, TINY, Tapes, View,
+    Marching, NormalMethod, Outcome, Pixel, Render, Sample, Shading, Shadows, TINY, View,
     ViewError, constants, constants::NORMAL_STEP, march, pixel_uv, prepass, ray_dir,
 };
 
@@ -114,40 +118,85 @@ pub fn cross_check(
     candidate: &Render<f32>,
     adapter: &str,
 ) -> Result<Report, ViewError> {
-    view.validate_for(program)?;
-    if (candidate.width, candidate.height) != (view.width, view.height) {
-        let (w, h) = (candidate.width, candidate.height);
-        return Err(ViewError::RenderSize(w, h, view.width, view.height));
-    }
-    let tapes = Tapes::new(program, view.settings.prune);
-    let bounded = Tape::distance(program);
-    let marching = Marching::new(program, view);
+    let tapes = Tapes::checked(program, view, candidate)?;
     let (w, h) = (view.width, view.height);
     let verdicts: Vec<(Category, Option<Mismatch>, f64)> = (0..h)
         .into_par_iter()
         .flat_map_iter(|y| {
-            let mut field = tapes.field::<f64>(&view.params);
-            let mut error = bounded.evaluator_with::<Bounded<WgslF32>>(&view.params);
+            let mut check = tapes.pixel_check();
             (0..w)
-                .map(|x| {
-                    let got = candidate.pixel(x, y);
-                    let mut check = PixelCheck {
-                        field: &mut field,
-                        error: &mut error,
-                        view,
-                        marching,
-                    };
-                    check.run(x, y, got)
-                })
+                .map(|x| check.run(x, y, candidate.pixel(x, y)))
                 .collect::<Vec<_>>()
         })
         .collect();
     Ok(Report::new(view, adapter, verdicts))
 }
 
+/// The verdict on pixel (x, y) of `candidate` alone, and a mismatch's detail: what
+/// [`cross_check`] finds there, without marching the rest of the image.
+pub fn check_pixel(
+    program: &Program,
+    view: &View,
+    candidate: &Render<f32>,
+    x: u32,
+    y: u32,
+) -> Result<(Category, Option<Mismatch>), ViewError> {
+    let tapes = Tapes::checked(program, view, candidate)?;
+    if x >= view.width || y >= view.height {
+        let (width, height) = (view.width, view.height);
+        return Err(ViewError::PixelOutside {
+            x,
+            y,
+            width,
+            height,
+        });
+    }
+    let (category, mismatch, _) = tapes.pixel_check().run(x, y, candidate.pixel(x, y));
+    Ok((category, mismatch))
+}
+
+/// What the checks of one view evaluate: the f64 field as the candidate's (pruned where it
+/// is) and, unpruned, the bound on an f32 reading's error.
+struct Tapes<'v> {
+    field: sdf_march::Tapes,
+    bounded: Tape,
+    view: &'v View,
+    marching: Marching,
+}
+
+impl<'v> Tapes<'v> {
+    fn checked(
+        program: &Program,
+        view: &'v View,
+        candidate: &Render<f32>,
+    ) -> Result<Tapes<'v>, ViewError> {
+        view.validate_for(program)?;
+        if (candidate.width, candidate.height) != (view.width, view.height) {
+            let (w, h) = (candidate.width, candidate.height);
+            return Err(ViewError::RenderSize(w, h, view.width, view.height));
+        }
+        Ok(Tapes {
+            field: sdf_march::Tapes::new(program, view.settings.prune),
+            bounded: Tape::distance(program),
+            view,
+            marching: Marching::new(program, view),
+        })
+    }
+
+    /// A checker of pixels, with evaluators of its own (one per thread).
+    fn pixel_check(&self) -> PixelCheck<'v, '_> {
+        PixelCheck {
+            field: self.field.field::<f64>(&self.view.params),
+            error: self.bounded.evaluator_with(&self.view.params),
+            view: self.view,
+            marching: self.marching,
+        }
+    }
+}
+
 struct PixelCheck<'a, 't> {
-    field: &'a mut sdf_march::Field<'t, f64>,
-    error: &'a mut sdf_dsl::eval::Evaluator<'t, Bounded<WgslF32>>,
+    field: sdf_march::Field<'t, f64>,
+    error: sdf_dsl::eval::Evaluator<'t, Bounded<WgslF32>>,
     view: &'a View,
     marching: Marching,
 }
@@ -227,10 +276,15 @@ impl PixelCheck<'_, '_> {
                     reference.t,
                     if at_graze { ", at a graze" } else { "" }
                 );
+                // Or, after a tie that a rounding decided, the two marches went different
+                // ways and ended on different surfaces: explained only where the
+                // candidate's hit is on a surface in f64 too.
                 let category = if at_graze {
                     Category::Grazing
                 } else {
-                    Category::Unexplained
+                    explained
+                        .filter(|_| self.on_a_surface(ro, rd, t))
+                        .unwrap_or(Category::Unexplained)
                 };
                 return (category, mismatch(category, Fault::Depth, what), depth_err);
             }
@@ -264,7 +318,7 @@ impl PixelCheck<'_, '_> {
     fn reference(&mut self, x: u32, y: u32, ro: DVec3, rd: DVec3) -> Reference {
         let view = self.view;
         let marching = self.marching;
-        let field = &mut *self.field;
+        let field = &mut self.field;
         let mut prepass_tie = false;
         let start = match marching.prepass {
             true => {
@@ -285,7 +339,7 @@ impl PixelCheck<'_, '_> {
         let (mut previous, mut overlap_tie) = (None::<Sample<f64>>, false);
         let (mut before, mut refinement_tie) = (None::<Sample<f64>>, false);
         let tolerance = constants::REFINE_TOLERANCE as f64 * epsilon;
-        let error = &mut *self.error;
+        let error = &mut self.error;
         // The f32 reading error at t along the ray, and the field's change over the point's
         // rounding (the field's slope taken as 1).
         let mut reading = |t: f64| {
@@ -293,7 +347,7 @@ impl PixelCheck<'_, '_> {
             error.bounded(p.as_vec3()).1 + 2.0 * ULP * p.abs().max_element()
         };
         self.field.evaluations = 0;
-        let field = &mut *self.field;
+        let field = &mut self.field;
         let ray = march::<f64>(
             |p| field.distance(p),
             ro,
@@ -338,7 +392,7 @@ impl PixelCheck<'_, '_> {
         let marched = self.field.evaluations;
         let light = view.light_dir().as_dvec3();
         shade::shade(
-            self.field,
+            &mut self.field,
             &ray,
             ro,
             rd,
@@ -366,15 +420,30 @@ impl PixelCheck<'_, '_> {
         e + gradient * ulps * ULP * p.abs().max_element()
     }
 
-    fn depth_bound(&mut self, ro: DVec3, rd: DVec3, r: &Reference) -> (f64, f64) {
-        // Both marches end where the field reads below ε: the chapter's loop from above, a
-        // refinement on either side.
+    /// Whether the field in f64 reads within the candidate's stopping threshold (and its
+    /// reading error) of zero at depth `t` of the ray: a surface is there.
+    fn on_a_surface(&mut self, ro: DVec3, rd: DVec3, t: f64) -> bool {
+        let p = ro + rd * t;
+        let grad = self.field.gradient(p).length().max(1.0);
+        let delta = self.reading_error(p, grad, 2.0) + grad * RAY_DIR_ERROR * t;
+        self.field.distance(p).abs() <= self.stopping_threshold() + delta
+    }
+
+    /// How far from zero the field may read where a march stops: ε for the chapter's loop
+    /// (from above), 2ε after a refinement (on either side).
+    fn stopping_threshold(&self) -> f64 {
         let epsilon = self.marching.settings.epsilon as f64;
-        let threshold = if self.marching.settings.method.refines() {
+        if self.marching.settings.method.refines() {
             2.0 * epsilon
         } else {
             epsilon
-        };
+        }
+    }
+
+    fn depth_bound(&mut self, ro: DVec3, rd: DVec3, r: &Reference) -> (f64, f64) {
+        // Both marches end where the field reads below ε: the chapter's loop from above, a
+        // refinement on either side.
+        let threshold = self.stopping_threshold();
         let p = ro + rd * r.t;
         let g = self.field.gradient(p);
         let slope = g.dot(rd).abs();
@@ -393,7 +462,7 @@ impl PixelCheck<'_, '_> {
         let method = self.view.lighting.normals;
         let t = got.ray.t as f64;
         let p = ro + rd * t;
-        let g = gradient_estimate(self.field, p, method);
+        let g = gradient_estimate(&mut self.field, p, method);
         let n = g.normalize_or_zero();
         let reading = match method {
             NormalMethod::Gradient => GRADIENT_NORMAL_TOLERANCE,
@@ -432,7 +501,12 @@ impl PixelCheck<'_, '_> {
             -DVec3::Z,
         ]
         .into_iter()
-        .map(|axis| angle_between(n, gradient_estimate(self.field, p + axis * radius, method)))
+        .map(|axis| {
+            angle_between(
+                n,
+                gradient_estimate(&mut self.field, p + axis * radius, method),
+            )
+        })
         .fold(0.0, f64::max);
         let bound = bound + spread;
         (angle > bound || got.normal == Vec3::ZERO).then(|| {
