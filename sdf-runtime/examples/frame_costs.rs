@@ -8,7 +8,8 @@
 //! cost counters, the normal's six evaluations in a loop (the anchor writes six calls). The
 //! variants of the default ask what its pre-pass and its loop cost: the pre-pass run but its
 //! starts ignored, and the loop without over-relaxation (ω = 1, so the overlap test folds away), the refinement kept:
-//! a correct marcher. Two floors say what a frame costs that marches nothing: every pixel
+//! a correct marcher; and the cone marched by each workgroup's first thread, in the pixels'
+//! dispatch (the workgroup is the pre-pass's tile). Two floors say what a frame costs that marches nothing: every pixel
 //! written with a constant, alone and after the pre-pass.
 //!
 //! `cargo run --release -p sdf-runtime --example frame_costs [SCENE|all [WIDTHxHEIGHT]]` (on a
@@ -73,6 +74,19 @@ fn main() {
         ("i < frame.max_steps", "i < 100u"),
         ("d < frame.epsilon", "d < 0.001"),
         ("t > frame.max_dist", "t > 100.0"),
+    ];
+    // The cone marched by the first thread of each 8 x 8 workgroup (one pre-pass tile), the
+    // start shared through workgroup memory: one dispatch, no buffer of starts. (Run without
+    // the pre-pass's own dispatch.)
+    let cone_in_workgroup = [
+        (
+            "@compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y)\nfn main(@builtin(global_invocation_id) id: vec3<u32>) {\n",
+            "var<workgroup> tile_t: f32;\n\n@compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y)\nfn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) lane: u32) {\n    if lane == 0u {\n        let start = tile_start((frame.tile_origin + id.xy) / PREPASS_TILE);\n        tile_t = start.t;\n        add_costs(start.evaluations, start.primitive_evaluations);\n    }\n    workgroupBarrier();\n",
+        ),
+        (
+            "    if frame.prepass == 0u {\n        return 0.0;\n    }\n    let tile = px / PREPASS_TILE;\n    return starts[tile.y * tiles_across() + tile.x].t;",
+            "    return tile_t;",
+        ),
     ];
     let starts_ignored = (
         "return starts[tile.y * tiles_across() + tile.x].t;",
@@ -161,6 +175,12 @@ fn main() {
                 edited(a, &[floor]),
                 Method::Adaptive,
                 true,
+            ),
+            (
+                "adaptive, cone in the pixels' workgroup",
+                edited(a, &cone_in_workgroup),
+                Method::Adaptive,
+                false,
             ),
             (
                 "adaptive, pre-pass run, starts ignored",
