@@ -270,22 +270,21 @@ impl PixelCheck<'_, '_> {
                     .grazes
                     .iter()
                     .any(|&g| (t - g).abs() <= self.marching.threshold(g));
-                let what = format!(
-                    "depth {:.7} where the reference has {:.7}: off by {diff:.3e}, bound {bound:.3e} (slope {slope:.3}){}",
-                    got.ray.t,
-                    reference.t,
-                    if at_graze { ", at a graze" } else { "" }
-                );
                 // Or, after a tie that a rounding decided, the two marches went different
                 // ways and ended on different surfaces: explained only where the
                 // candidate's hit is on a surface in f64 too.
-                let category = if at_graze {
-                    Category::Grazing
+                let (category, why) = if at_graze {
+                    (Category::Grazing, ", at a graze")
                 } else {
-                    explained
-                        .filter(|_| self.on_a_surface(ro, rd, t))
-                        .unwrap_or(Category::Unexplained)
+                    match explained.filter(|_| self.on_a_surface(ro, rd, t)) {
+                        Some(tie) => (tie, ", on a surface in f64 too, after a tie"),
+                        None => (Category::Unexplained, ""),
+                    }
                 };
+                let what = format!(
+                    "depth {:.7} where the reference has {:.7}: off by {diff:.3e}, bound {bound:.3e} (slope {slope:.3}){why}",
+                    got.ray.t, reference.t,
+                );
                 return (category, mismatch(category, Fault::Depth, what), depth_err);
             }
         }
