@@ -5,12 +5,13 @@
 //!
 //! The variants of the chapter's loop ask what the picture path costs beyond the loop: the
 //! camera's basis computed per pixel from the frame uniform (the anchor's is a constant), the
-//! cost counters, the normal's six evaluations in a loop (the anchor writes six calls). The
-//! variants of the default ask what its pre-pass and its loop cost: the pre-pass run but its
-//! starts ignored, and the loop without over-relaxation (ω = 1, so the overlap test folds away), the refinement kept:
-//! a correct marcher; and the cone marched by each workgroup's first thread, in the pixels'
-//! dispatch (the workgroup is the pre-pass's tile). Two floors say what a frame costs that marches nothing: every pixel
-//! written with a constant, alone and after the pre-pass.
+//! cost counters, the normal's six evaluations in a loop (the anchor writes six calls), the
+//! loop's bounds read from the uniform. The variants of the default ask what its pre-pass
+//! and its loop cost: the pre-pass run but its starts ignored; the loop without
+//! over-relaxation (ω = 1, so the overlap test folds away), the refinement kept: a correct
+//! marcher; and the cone marched by each workgroup's first thread, in the pixels' dispatch
+//! (the workgroup is the pre-pass's tile). Two floors say what a frame costs that marches
+//! nothing: every pixel written with a constant, alone and after the pre-pass.
 //!
 //! `cargo run --release -p sdf-runtime --example frame_costs [SCENE|all [WIDTHxHEIGHT]]` (on a
 //! real GPU; `scripts/device-bench` runs it).

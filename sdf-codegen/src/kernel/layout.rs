@@ -206,14 +206,6 @@ fn outcome(code: u32) -> Result<Outcome, BadOutcome> {
     Outcome::from_code(code).ok_or(BadOutcome(code))
 }
 
-/// The `Pixel` records of a tile, in order (the bytes need not be aligned).
-pub fn decode_pixels(bytes: &[u8]) -> Result<Vec<march::Pixel<f32>>, BadOutcome> {
-    bytes
-        .chunks_exact(PIXEL_SIZE)
-        .map(|b| bytemuck::pod_read_unaligned::<Pixel>(b).decode())
-        .collect()
-}
-
 /// The trace record: the ray, how it ended and its samples (the bytes need not be aligned;
 /// there must be at least [`TRACE_HEADER_SIZE`] of them).
 pub fn decode_trace(bytes: &[u8]) -> Result<Trace<f32>, BadOutcome> {
@@ -429,7 +421,9 @@ mod tests {
         };
         let mut bytes = vec![0u8];
         bytes.extend_from_slice(bytemuck::bytes_of(&record));
-        let pixel = decode_pixels(&bytes[1..]).expect("decodes")[0];
+        // (Records are read from unaligned bytes, as the renderer reads them.)
+        let read: Pixel = bytemuck::pod_read_unaligned(&bytes[1..]);
+        let pixel = read.decode().expect("decodes");
         assert_eq!(pixel.ray.outcome, Outcome::Limit);
         assert_eq!(
             (pixel.ray.t, pixel.ray.steps, pixel.evaluations),
@@ -439,6 +433,6 @@ mod tests {
             outcome: 5,
             ..record
         };
-        assert_eq!(decode_pixels(bytemuck::bytes_of(&bad)), Err(BadOutcome(5)));
+        assert_eq!(bad.decode(), Err(BadOutcome(5)));
     }
 }

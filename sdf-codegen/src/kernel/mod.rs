@@ -21,8 +21,8 @@ mod template;
 
 pub use layout::{
     BadOutcome, FRAME_SIZE, Frame, PIXEL_SIZE, Pixel, TILE_START_SIZE, TRACE_HEADER_SIZE, Tile,
-    TileStart, TraceHeader, TraceRay, TraceRayUniform, TraceSample, decode_pixels, decode_trace,
-    frame_bytes, trace_ray_bytes,
+    TileStart, TraceHeader, TraceRay, TraceRayUniform, TraceSample, decode_trace, frame_bytes,
+    trace_ray_bytes,
 };
 
 use sdf_dsl::Program;

@@ -25,7 +25,6 @@ pub(crate) struct Stmt {
     pub(crate) text: String,
 }
 
-/// The identifiers an expression reads (not field or swizzle names after a `.`).
 /// The statements as `let` lines of a function body.
 pub(crate) fn lets(stmts: &[Stmt]) -> String {
     let mut text = String::new();
@@ -35,6 +34,7 @@ pub(crate) fn lets(stmts: &[Stmt]) -> String {
     text
 }
 
+/// The identifiers an expression reads (not field or swizzle names after a `.`).
 fn identifiers(text: &str) -> impl Iterator<Item = &str> {
     let bytes = text.as_bytes();
     let mut i = 0;
