@@ -575,3 +575,79 @@ fn a_traced_ray_through_a_group_matches_the_mirror() {
         }
     }
 }
+
+/// Error bounds prune too (`Bounded`, which `check` uses for every reading's error): at
+/// points in and around big scenes the pruned bound has the unpruned value bit for bit, is no
+/// wider than the unpruned bound, and still covers the f32 evaluation, while evaluating far
+/// fewer primitives. The f32 value comes from the unpruned tape, so the pruning under test
+/// does not produce its own reference.
+#[test]
+fn pruned_error_bounds_cover_f32_and_are_no_wider_than_unpruned() {
+    use sdf_dsl::eval::{Bounded, CpuF32, Wanted, WgslF32};
+    let scenes = [
+        ("grid", scenes::grid(150)),
+        ("molecule", scenes::molecule(120, 7)),
+        (
+            "generated",
+            sdf_dsl::parse_scene(&scenes::generated(300)).expect("parses"),
+        ),
+    ];
+    for (name, scene) in scenes {
+        let program = lower(&scene.shape).expect("lowers");
+        let group = &program.groups()[0];
+        let aabb = group.nodes[0].bound.aabb().expect("a bounded group");
+        let pruned = Tape::distance(&program);
+        let unpruned = Tape::unpruned(&program, Wanted::Distance);
+        let mut f32_eval = unpruned.evaluator::<f32>();
+        let mut f32_pruned = pruned.evaluator::<f32>();
+        let mut bounded = pruned.evaluator::<Bounded<CpuF32>>();
+        let mut full = unpruned.evaluator::<Bounded<CpuF32>>();
+        let mut gpu_bounded = pruned.evaluator::<Bounded<WgslF32>>();
+        let mut gpu_full = unpruned.evaluator::<Bounded<WgslF32>>();
+        let mut rng = sdf_tests::rng::Rng::new(5);
+        let (mut near, mut narrower) = (0, 0);
+        let pad = glam::DVec3::splat(1.0);
+        for _ in 0..3_000 {
+            let p = rng.in_box(aabb.min - pad, aabb.max + pad).as_vec3();
+            let (v, e) = bounded.bounded(p);
+            let (full_v, full_e) = full.bounded(p);
+            assert_eq!(v.to_bits(), full_v.to_bits(), "{name} at {p}: the value");
+            assert!(
+                e <= full_e,
+                "{name} at {p}: pruned bound {e:e} > {full_e:e}"
+            );
+            let d = f32_eval.distance(p) as f64;
+            f32_pruned.distance(p);
+            assert!(
+                (d - v).abs() <= e,
+                "{name} at {p}: f32 {d} is {:e} from {v}, bound {e:e}",
+                (d - v).abs()
+            );
+            let (gv, ge) = gpu_bounded.bounded(p);
+            let (_, gpu_full_e) = gpu_full.bounded(p);
+            assert_eq!(
+                gv.to_bits(),
+                v.to_bits(),
+                "{name} at {p}: the WGSL profile's value"
+            );
+            assert!(
+                ge <= gpu_full_e,
+                "{name} at {p}: WGSL bound {ge:e} > {gpu_full_e:e}"
+            );
+            near += usize::from(v.abs() < 0.5);
+            narrower += usize::from(e < full_e);
+        }
+        assert!(near > 100, "{name}: {near} points near a surface");
+        assert!(narrower > 0, "{name}: no bound got narrower");
+        let (counted, all) = (bounded.primitive_evaluations, full.primitive_evaluations);
+        let f32_counted = f32_pruned.primitive_evaluations;
+        eprintln!(
+            "{name}: primitives evaluated: bounds {counted}, f32 {f32_counted}, unpruned {all}"
+        );
+        assert!(
+            counted < all && counted as f64 <= 1.05 * f32_counted as f64,
+            "{name}: pruned bounds evaluated {counted} primitives, pruned f32 {f32_counted}, \
+             unpruned {all}"
+        );
+    }
+}

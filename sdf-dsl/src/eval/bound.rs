@@ -196,4 +196,14 @@ impl<A: Accuracy> Lane for Bounded<A> {
             chosen
         }
     }
+    const PRUNES: bool = true;
+    fn value(self) -> f64 {
+        self.v
+    }
+    fn error(self) -> f64 {
+        self.e
+    }
+    fn with_error_of(self, other: Self) -> Self {
+        Bounded::new(self.v, self.e.max(other.e))
+    }
 }

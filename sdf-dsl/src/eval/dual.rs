@@ -109,7 +109,7 @@ impl<R: Real> Lane for Dual<R> {
     fn select(cond: bool, if_true: Self, if_false: Self) -> Self {
         if cond { if_true } else { if_false }
     }
-    const ORDERED: bool = true;
+    const PRUNES: bool = true;
     fn value(self) -> f64 {
         self.v.to_f64()
     }

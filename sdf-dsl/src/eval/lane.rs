@@ -35,13 +35,25 @@ pub trait Lane: Copy + Send + Sync + std::fmt::Debug + 'static {
     fn lt(self, o: Self) -> Self::Bool;
     fn select(cond: Self::Bool, if_true: Self, if_false: Self) -> Self;
 
-    /// Whether a value is one number (f32, f64, or a dual number's value), so that a union
-    /// may be pruned by comparing values: not intervals or error bounds, which evaluate every
-    /// member.
-    const ORDERED: bool = false;
-    /// The number, exactly, for an [`ORDERED`](Lane::ORDERED) lane.
+    /// Whether a group's union may be pruned on this lane by comparing [`value`](Lane::value)s:
+    /// f32, f64 and dual numbers, which hold one number, and error bounds, which hold one
+    /// number and how far f32 may be from it ([`error`](Lane::error)); not intervals, which
+    /// evaluate every member.
+    const PRUNES: bool = false;
+    /// The number, exactly, for a lane that [`PRUNES`](Lane::PRUNES).
     fn value(self) -> f64 {
         f64::NAN
+    }
+    /// How far the evaluation this lane stands for may be from [`value`](Lane::value): zero
+    /// for a lane that is that evaluation.
+    fn error(self) -> f64 {
+        0.0
+    }
+    /// `self` with an error that covers `other`'s too: where a union skipped members, its
+    /// value is the nearest member's and its error the largest of those it evaluated (the
+    /// error of a minimum is at most the largest of its arguments').
+    fn with_error_of(self, _other: Self) -> Self {
+        self
     }
 }
 
@@ -141,7 +153,7 @@ macro_rules! real_lane {
             fn select(cond: bool, if_true: $t, if_false: $t) -> $t {
                 if cond { if_true } else { if_false }
             }
-            const ORDERED: bool = true;
+            const PRUNES: bool = true;
             #[inline]
             fn value(self) -> f64 {
                 self as f64

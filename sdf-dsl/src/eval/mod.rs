@@ -248,7 +248,7 @@ impl<T: Lane> Evaluator<'_, T> {
     pub fn eval(&mut self, point: Lanes<T>) -> impl Iterator<Item = Lanes<T>> + '_ {
         let tape = self.tape;
         match &tape.pruning {
-            Some(pruning) if T::ORDERED => {
+            Some(pruning) if T::PRUNES => {
                 self.primitive_evaluations += pruning.run(
                     tape,
                     &point,

@@ -1,9 +1,19 @@
 //! Pruned evaluation: a Tape's groups ([`crate::program::group`]) computed from the members
 //! their bounds cannot rule out, instead of the whole chain the Program spells out.
 //!
-//! Only lanes that hold one number ([`Lane::ORDERED`]: f32, f64 and dual numbers) prune; the
-//! group module's comment says why the result is the unpruned chain's bit for bit, and the
-//! tests hold renders to it.
+//! Lanes that [`Lane::PRUNES`] prune: f32, f64 and dual numbers, whose result is the
+//! unpruned chain's bit for bit (the group module's comment says why, and the tests hold
+//! renders to it), and error bounds ([`Bounded`](super::Bounded)), whose bound still covers
+//! the f32 chain:
+//!
+//! - A union member is skipped where its lower bound exceeds the running value `v` (f64).
+//!   Then its f64 value exceeds `v` and leaves the minimum alone, and its f32 value does too,
+//!   so the f32 minimum over all members lies between the evaluated members' f32 minimum and
+//!   it: within the largest error of the evaluated members of `v`
+//!   ([`Lane::with_error_of`]).
+//! - A smooth-union member is skipped where its lower bound minus `v` *and its error* is at
+//!   least `k` (and the slack): the f32 running value is at most `v` plus that error, so the
+//!   f32 link leaves it unchanged as the f64 link does.
 
 use glam::DVec3;
 
@@ -241,7 +251,7 @@ impl GroupTape {
                 stack.push((0, 0.0));
                 while let Some((n, _)) = stack.pop() {
                     if let Some((d, _)) = acc
-                        && lower(n, count) - d[0].value() >= skip_from
+                        && lower(n, count) - d[0].value() - d[0].error() >= skip_from
                     {
                         continue;
                     }
@@ -309,19 +319,26 @@ struct Nearest<T: Lane> {
 }
 
 impl<T: Lane> Nearest<T> {
-    /// Keeps member `m` if it is nearer, or as near and earlier in source order.
+    /// Keeps member `m` if it is nearer, or as near and earlier in source order; the distance
+    /// kept carries the error of both.
     fn offer(best: &mut Option<Nearest<T>>, m: u32, distance: Lanes<T>, color: Lanes<T>) {
         let value = distance[0].value();
-        if best
-            .as_ref()
-            .is_none_or(|b| value < b.value || (value == b.value && m < b.member))
-        {
-            *best = Some(Nearest {
-                value,
-                member: m,
-                distance,
-                color,
-            });
+        match best {
+            Some(b) if !(value < b.value || (value == b.value && m < b.member)) => {
+                b.distance[0] = b.distance[0].with_error_of(distance[0]);
+            }
+            _ => {
+                let mut distance = distance;
+                if let Some(b) = best {
+                    distance[0] = distance[0].with_error_of(b.distance[0]);
+                }
+                *best = Some(Nearest {
+                    value,
+                    member: m,
+                    distance,
+                    color,
+                });
+            }
         }
     }
 }
@@ -343,4 +360,35 @@ fn outputs<T: Lane>(
         .get(1)
         .map_or([T::from_f32(0.0); 3], |r| slots[r.index()]);
     (d, c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval::{Bounded, CpuF32};
+
+    fn lanes(v: f64, e: f64) -> Lanes<Bounded<CpuF32>> {
+        [
+            Bounded::new(v, e),
+            Bounded::new(0.0, 0.0),
+            Bounded::new(0.0, 0.0),
+        ]
+    }
+
+    /// An evaluated member that loses by less than its error may still be the f32 minimum,
+    /// so the union's bound covers it, whichever order the members come in.
+    #[test]
+    fn a_union_of_bounds_carries_the_largest_error_of_what_it_evaluated() {
+        for order in [[0, 1], [1, 0]] {
+            let members = [(0, lanes(1.0, 1e-9)), (1, lanes(1.0 + 1e-6, 1e-3))];
+            let mut best = None;
+            for i in order {
+                let (m, d) = members[i];
+                Nearest::offer(&mut best, m, d, d);
+            }
+            let best = best.expect("offered");
+            assert_eq!((best.member, best.distance[0].v), (0, 1.0), "{order:?}");
+            assert_eq!(best.distance[0].e, 1e-3, "{order:?}");
+        }
+    }
 }

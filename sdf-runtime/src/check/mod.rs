@@ -56,7 +56,7 @@ pub use report::{Category, Fault, Faults, Mismatch, Report};
 
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
-use sdf_dsl::eval::{Bounded, Tape, WgslF32};
+use sdf_dsl::eval::{Bounded, Tape, Wanted, WgslF32};
 use sdf_dsl::program::Program;
 use sdf_march::shade::{self, gradient_estimate};
 use sdf_march::{
@@ -155,8 +155,9 @@ pub fn check_pixel(
     Ok((category, mismatch))
 }
 
-/// What the checks of one view evaluate: the f64 field as the candidate's (pruned where it
-/// is) and, unpruned, the bound on an f32 reading's error.
+/// What the checks of one view evaluate: the f64 field as the candidate's, and the bound on
+/// an f32 reading's error, both pruned where the view prunes (a pruned bound still covers the
+/// unpruned f32 reading: sdf-dsl's `eval/pruned.rs` says why).
 struct Tapes<'v> {
     field: sdf_march::Tapes,
     bounded: Tape,
@@ -177,7 +178,10 @@ impl<'v> Tapes<'v> {
         }
         Ok(Tapes {
             field: sdf_march::Tapes::new(program, view.settings.prune),
-            bounded: Tape::distance(program),
+            bounded: match view.settings.prune {
+                true => Tape::distance(program),
+                false => Tape::unpruned(program, Wanted::Distance),
+            },
             view,
             marching: Marching::new(program, view),
         })
