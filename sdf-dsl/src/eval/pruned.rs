@@ -7,13 +7,16 @@
 //! the f32 chain:
 //!
 //! - A union member is skipped where its lower bound exceeds the running value `v` (f64).
-//!   Then its f64 value exceeds `v` and leaves the minimum alone, and its f32 value does too,
-//!   so the f32 minimum over all members lies between the evaluated members' f32 minimum and
-//!   it: within the largest error of the evaluated members of `v`
-//!   ([`Lane::with_error_of`]).
+//!   Its f64 value then exceeds `v`, so the f64 minimum is unchanged, and so does its f32
+//!   value, while the f32 minimum of the members evaluated lies within their largest error of
+//!   `v`: the f32 minimum of all members is one of the two, so it lies within that error too,
+//!   which is the error the union keeps ([`Lane::with_error_of`]).
 //! - A smooth-union member is skipped where its lower bound minus `v` *and its error* is at
 //!   least `k` (and the slack): the f32 running value is at most `v` plus that error, so the
 //!   f32 link leaves it unchanged as the f64 link does.
+//!
+//! Both rest on what pruned f32 rests on: an f32 evaluation of a member reads no lower than
+//! its bound (the group module's [`MARGIN`](crate::program::group::MARGIN)).
 
 use glam::DVec3;
 
