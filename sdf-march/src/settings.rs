@@ -23,9 +23,10 @@ pub enum Method {
     /// read below ε and else a graze the ray crosses in steps of at least half a pixel.
     Relaxed,
     /// Relaxed, with the factor chosen before every step from the last two samples
-    /// (Bálint and Valasek 2018, "Accelerating Sphere Tracing"). The default: on the
-    /// standard scene set it needs about a third fewer evaluations than the chapter's loop
-    /// with a smaller depth error and fewer misclassified pixels (docs/ACCURACY.md).
+    /// (Bálint and Valasek 2018, "Accelerating Sphere Tracing"). The default: with the
+    /// cone pre-pass, on the standard scene set at 480 x 360 it needs 33 to 45% of the
+    /// chapter's evaluations, with a smaller depth error and fewer misclassified pixels
+    /// (docs/ACCURACY.md).
     #[default]
     Adaptive,
 }
@@ -58,7 +59,7 @@ pub struct MarchSettings {
     pub max_dist: f32,
     pub method: Method,
     /// Whether the over-relaxed methods start every ray where its tile's cone pre-pass
-    /// reached safely ([`crate::cone`]); the chapter's loop never does.
+    /// reached safely ([`crate::prepass`]); the chapter's loop never does.
     pub prepass: bool,
     /// Whether unions of many members are evaluated pruned, from the members their bounds
     /// cannot rule out ([`sdf_dsl::program::group`]): the same result bit for bit, cheaper.
@@ -89,7 +90,7 @@ pub struct Marching {
     /// The pixel footprint's growth with t (`CONE · θ`), where the over-relaxed methods start
     /// refining; 0 for the chapter's loop.
     pub threshold_slope: f32,
-    /// Whether rays start where their tile's cone reached ([`crate::cone`]): the settings
+    /// Whether rays start where their tile's cone reached ([`crate::prepass`]): the settings
     /// ask for it and the method refines.
     pub prepass: bool,
 }
