@@ -178,9 +178,10 @@ impl<'v> Tapes<'v> {
         }
         Ok(Tapes {
             field: sdf_march::Tapes::new(program, view.settings.prune),
-            bounded: match view.settings.prune {
-                true => Tape::distance(program),
-                false => Tape::unpruned(program, Wanted::Distance),
+            bounded: if view.settings.prune {
+                Tape::distance(program)
+            } else {
+                Tape::unpruned(program, Wanted::Distance)
             },
             view,
             marching: Marching::new(program, view),
