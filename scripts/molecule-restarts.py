@@ -13,10 +13,19 @@ molecule written by `scripts/molecule` and counts, per point:
   the W atoms before s, and for all earlier atoms only their boxes' lower bounds L_i (a
   chain of values of at least m is at least m - k, and smin is monotone in both arguments,
   so r_{s-1} >= fold(min L - k, d_{s-W}, ..., d_{s-1})); it counts the window, s, and the
-  active atoms after s. It is an oracle: it finds the latest certifiable s for free.
+  active atoms after s. It is an oracle: it finds the latest certifiable s for free;
+- and two folds that count what they cost (atom evaluations and bound tests, as
+  `--stats` counts) over a tree of the atoms' boxes in source order with leaves of 4, as
+  the mirror's: the fold the mirror runs (a node skipped where its bound is k above the
+  running value), and a search for the restart: atoms in order of distance (best first over
+  the tree), each atom nearer than all before it in source order read as a record; at each
+  record, a restart is tried at the previous record and the W atoms after it (the atoms
+  before the previous record all lie at least this record's distance away), latest first,
+  and from a certified one the mirror's fold runs on; with none, the fold from the start.
 
   scripts/molecule 1000 3 > /tmp/molecule.sdf && scripts/molecule-restarts.py /tmp/molecule.sdf
 """
+import heapq
 import math
 import random
 import re
@@ -34,6 +43,93 @@ def smin(a, b):
 def norm(v):
     length = math.sqrt(sum(c * c for c in v))
     return [c / length for c in v]
+
+
+class Tree:
+    """Boxes of the atoms in source order, leaves of at most 4; costs counted per point."""
+
+    def __init__(self, atoms):
+        self.nodes = []  # (lo, hi, first, length, children)
+        self.build(atoms, 0, len(atoms))
+        self.cost = 0
+
+    def build(self, atoms, first, length):
+        lo = [min(atoms[i][1 + j] - atoms[i][0] for i in range(first, first + length)) for j in range(3)]
+        hi = [max(atoms[i][1 + j] + atoms[i][0] for i in range(first, first + length)) for j in range(3)]
+        index = len(self.nodes)
+        self.nodes.append([lo, hi, first, length, None])
+        if length > 4:
+            half = length // 2
+            a = self.build(atoms, first, half)
+            b = self.build(atoms, first + half, length - half)
+            self.nodes[index][4] = (a, b)
+        return index
+
+    def lower(self, node, p):
+        self.cost += 1
+        lo, hi = self.nodes[node][0], self.nodes[node][1]
+        beyond = [max(lo[j] - p[j], p[j] - hi[j]) for j in range(3)]
+        outside = math.sqrt(sum(max(c, 0.0) ** 2 for c in beyond))
+        return outside if outside > 0 else max(beyond)
+
+    def fold(self, p, values, start=None):
+        """The mirror's fold, from atom `start`'s value if given."""
+        acc = None if start is None else values[start]
+        begin = 0 if start is None else start + 1
+        stack = [0]
+        while stack:
+            node = stack.pop()
+            _, _, first, length, children = self.nodes[node]
+            if first + length <= begin:
+                continue
+            if acc is not None and self.lower(node, p) - acc >= K:
+                continue
+            if children is None:
+                for i in range(max(first, begin), first + length):
+                    self.cost += 1
+                    acc = values[i] if acc is None else smin(acc, values[i])
+            else:
+                stack += [children[1], children[0]]
+        return acc
+
+    def records(self, p, values, window):
+        """The fold from the latest restart the search of records certifies."""
+        queue = [(self.lower(0, p), 0, 0)]  # (key, 0 for a node or 1 for an atom, index)
+        known, record = set(), None
+
+        def read(i):
+            if i not in known:
+                known.add(i)
+                self.cost += 1
+
+        while queue:
+            key, is_atom, i = heapq.heappop(queue)
+            if not is_atom:
+                _, _, first, length, children = self.nodes[i]
+                if children is None:
+                    for j in range(first, first + length):
+                        read(j)
+                        heapq.heappush(queue, (values[j], 1, j))
+                else:
+                    for c in children:
+                        heapq.heappush(queue, (self.lower(c, p), 0, c))
+                continue
+            if record is not None and i >= record:
+                continue
+            if record is not None:
+                # Every atom before `record` is at least `key` away.
+                for s in range(min(record + window, len(values) - 1), record - 1, -1):
+                    r = key - K
+                    for j in range(record, s):
+                        read(j)
+                        r = smin(r, values[j])
+                    read(s)
+                    if r >= values[s] + K * 1.0001:
+                        return self.fold(p, values, s), True
+            record = i
+            if record == 0:
+                break
+        return self.fold(p, values), False
 
 
 def read(path):
@@ -90,6 +186,9 @@ def main():
             r = smin(r, d)
         return count
 
+    tree = Tree(atoms)
+    costs = {"mirror": 0, "records": 0}
+    restarts = 0
     random.seed(1)
     points = active = after_restart = 0
     with_window = {w: 0 for w in WINDOWS}
@@ -98,7 +197,8 @@ def main():
         d = norm([forward[i] + u * right[i] + v * up[i] for i in range(3)])
         t = 0.0
         for _ in range(100):
-            values, bounds = at([eye[i] + t * d[i] for i in range(3)])
+            p = [eye[i] + t * d[i] for i in range(3)]
+            values, bounds = at(p)
             r, flags, last = values[0], [True], 0
             for i, x in enumerate(values[1:], 1):
                 flags.append(x < r + K)
@@ -110,6 +210,14 @@ def main():
             after_restart += sum(flags[last:])
             for w in WINDOWS:
                 with_window[w] += oracle(values, bounds, w)
+            tree.cost = 0
+            folded = tree.fold(p, values)
+            costs["mirror"] += tree.cost
+            tree.cost = 0
+            restarted, found = tree.records(p, values, 4)
+            costs["records"] += tree.cost
+            restarts += found
+            assert abs(folded - restarted) <= 1e-12 * (1 + abs(folded)), (folded, restarted)
             if r < 0.001 or t > 200:
                 break
             t += r
@@ -118,6 +226,10 @@ def main():
     print(f"  active after the fold's last restart: {after_restart / points:.1f}")
     for w in WINDOWS:
         print(f"  oracle restart, {w} exact before it and boxes before those: {with_window[w] / points:.1f}")
+    print("atom evaluations and bound tests a point:")
+    print(f"  the mirror's fold: {costs['mirror'] / points:.1f}")
+    print(f"  the search of records (window of 4), then the fold: {costs['records'] / points:.1f}"
+          f" (a restart found at {restarts} of the {points} points)")
 
 
 if __name__ == "__main__":
