@@ -24,6 +24,9 @@ molecule written by `scripts/molecule` and counts, per point:
   and from a certified one the mirror's fold runs on; with none, the fold from the start.
 
   scripts/molecule 1000 3 > /tmp/molecule.sdf && scripts/molecule-restarts.py /tmp/molecule.sdf
+
+Its points are not a render's: built in the mirror (branch `molecule-restarts`), the search
+gained nothing over a render (docs/BENCHMARKS.md, "Big scenes").
 """
 import heapq
 import math
