@@ -136,17 +136,21 @@ fn every_primitive_and_operation_in_groups_renders_the_same_bits() {
     );
 }
 
-#[test]
-fn big_scenes_render_the_same_bits_in_f32_and_f64() {
-    let scenes = [
+/// A grid, a molecule and a generated scene of every operation, each one big group.
+fn big_scenes() -> [(&'static str, Scene); 3] {
+    [
         ("grid", scenes::grid(150)),
         ("molecule", scenes::molecule(120, 7)),
         (
             "generated",
             sdf_dsl::parse_scene(&scenes::generated(300)).expect("parses"),
         ),
-    ];
-    for (name, mut scene) in scenes {
+    ]
+}
+
+#[test]
+fn big_scenes_render_the_same_bits_in_f32_and_f64() {
+    for (name, mut scene) in big_scenes() {
         scene.camera = scene.camera.or(Some(Camera {
             position: glam::Vec3::new(7.0, 9.0, -12.0),
             look_at: glam::Vec3::new(7.0, 4.0, 3.0),
@@ -578,21 +582,13 @@ fn a_traced_ray_through_a_group_matches_the_mirror() {
 
 /// Error bounds prune too (`Bounded`, which `check` uses for every reading's error): at
 /// points in and around big scenes the pruned bound has the unpruned value bit for bit, is no
-/// wider than the unpruned bound, and still covers the f32 evaluation, while evaluating far
-/// fewer primitives. The f32 value comes from the unpruned tape, so the pruning under test
+/// wider than the unpruned bound, and still covers the f32 evaluation, while evaluating fewer
+/// primitives than unpruned and about as few as pruned f32. The f32 value comes from the unpruned tape, so the pruning under test
 /// does not produce its own reference.
 #[test]
 fn pruned_error_bounds_cover_f32_and_are_no_wider_than_unpruned() {
     use sdf_dsl::eval::{Bounded, CpuF32, Wanted, WgslF32};
-    let scenes = [
-        ("grid", scenes::grid(150)),
-        ("molecule", scenes::molecule(120, 7)),
-        (
-            "generated",
-            sdf_dsl::parse_scene(&scenes::generated(300)).expect("parses"),
-        ),
-    ];
-    for (name, scene) in scenes {
+    for (name, scene) in big_scenes() {
         let program = lower(&scene.shape).expect("lowers");
         let group = &program.groups()[0];
         let aabb = group.nodes[0].bound.aabb().expect("a bounded group");

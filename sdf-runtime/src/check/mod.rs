@@ -29,8 +29,8 @@
 //!   a sliver, may then land beyond a surface in one march and not in the other. Both
 //!   marches stop where the field reads below ε, after reading at least ε one step before
 //!   (the chapter's loop) or on either side of the surface (a refinement, which ends below
-//!   ε in absolute value); along the ray the field falls at the slope `s = |∇f · rd|`, so the two stopping points are
-//!   at most `(ε + 2δ) / s` apart (`(2ε + 2δ) / s` after a refinement), where δ bounds the
+//!   ε in absolute value); along the ray the field falls at the slope `s = |∇f · rd|`, so
+//!   the two stopping points are at most `(ε + 2δ) / s` apart (`(2ε + 2δ) / s` after a refinement), where δ bounds the
 //!   candidate's error in reading the field there: the error of evaluating the Program in
 //!   f32 under the WGSL accuracy rules (propagated instruction by instruction by
 //!   [`Bounded<WgslF32>`](sdf_dsl::eval::Bounded), fused multiply-adds and flushed
