@@ -7,7 +7,7 @@ use sdf_runtime::check::{Report, cross_check};
 use sdf_runtime::march;
 
 use crate::Failure;
-use crate::files::{png, progress, write_atomically};
+use crate::files::{expect_extension, png, progress, write_atomically};
 use crate::options::{BackendKind, Common, load, scene_name};
 
 #[derive(clap::Args)]
@@ -31,13 +31,13 @@ fn diff_path(base: &Path, scene: &str, several: bool) -> PathBuf {
     let stem = base
         .file_stem()
         .map_or("diff".into(), |s| s.to_string_lossy().into_owned());
-    let ext = base
-        .extension()
-        .map_or("png".into(), |s| s.to_string_lossy().into_owned());
-    base.with_file_name(format!("{stem}-{scene}.{ext}"))
+    base.with_file_name(format!("{stem}-{scene}.png"))
 }
 
 pub fn run(args: Args) -> Result<(), Failure> {
+    if let Some(diff) = &args.diff {
+        expect_extension("--diff", diff, "png")?;
+    }
     let gpu = match args.common.backend {
         Some(BackendKind::Cpu) => None,
         // A check compares the GPU with the CPU: without a GPU there is nothing to check.

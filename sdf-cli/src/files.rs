@@ -11,6 +11,19 @@ pub fn write_json(path: &Path, json: &serde_json::Value) -> Result<(), Failure> 
     write_atomically(path, text.as_bytes())
 }
 
+/// Refuses an output `path` (given with `flag`) whose name ends in an extension other than
+/// `ext`: the bytes written are always of that format, and a `.jpg` holding a PNG would
+/// mislead. A name without an extension (`/dev/stdout`, `out`) is taken as it is.
+pub fn expect_extension(flag: &str, path: &Path, ext: &str) -> Result<(), Failure> {
+    match path.extension() {
+        Some(e) if !e.eq_ignore_ascii_case(ext) => Err(Failure::bad_input(format!(
+            "{flag} {}: this is written as .{ext}, so its name must end in .{ext}",
+            path.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// Writes a file through a temporary file and a rename, so no half-written output remains.
 /// A path that names something other than a file (`/dev/null`, `/dev/stdout`, a pipe) is
 /// written straight to: a rename would put a file in its place.

@@ -10,7 +10,7 @@ use sdf_runtime::gpu::Gpu;
 use sdf_runtime::march::{self, Lighting, MAX_SIDE, Picture, Render, Shading, View};
 
 use crate::Failure;
-use crate::files::{png, progress, write_atomically};
+use crate::files::{expect_extension, png, progress, write_atomically};
 use crate::options::{Common, load};
 use crate::stats::Stats;
 
@@ -122,6 +122,10 @@ pub fn render_on(
 
 pub fn run(args: Args) -> Result<(), Failure> {
     let began = Instant::now();
+    expect_extension("--output", &args.output, "png")?;
+    if let Some(aov) = &args.aov {
+        expect_extension("--aov", aov, "exr")?;
+    }
     let (_, scene, program) = load(args.scene.as_deref())?;
     let stats = args.stats || args.stats_json.is_some();
     let mut view = args.common.view(&scene, &program)?;

@@ -469,6 +469,55 @@ fn more_bad_input_exits_2_without_a_panic() {
     }
 }
 
+/// A PNG goes only into a file named `.png` (or one without an extension), the AOVs only
+/// into `.exr`: anything else is refused before the render, and nothing is written.
+#[test]
+fn outputs_named_for_another_format_are_refused() {
+    let small = ["--backend", "cpu", "--width", "8", "--height", "6"];
+    let (jpg, exr, diff) = (temp("out.jpg"), temp("aov.png"), temp("diff.exr"));
+    let cases: [(&str, Vec<&str>, &std::path::Path); 3] = [
+        (
+            "--output",
+            vec!["render", "-o", jpg.to_str().unwrap()],
+            &jpg,
+        ),
+        (
+            "--aov",
+            vec!["render", "--aov", exr.to_str().unwrap()],
+            &exr,
+        ),
+        (
+            "--diff",
+            vec!["check", "--diff", diff.to_str().unwrap()],
+            &diff,
+        ),
+    ];
+    for (flag, mut args, path) in cases {
+        args.extend(small);
+        let _ = std::fs::remove_file(path);
+        let run = sdf(&args);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(flag) && stderr.contains("must end in"),
+            "{stderr}"
+        );
+        assert!(!path.exists(), "{args:?} wrote {}", path.display());
+    }
+    // Upper case is the same extension, and a name without one is taken as it is.
+    for name in ["OUT.PNG", "out-without-extension"] {
+        let path = temp(name);
+        let mut args = vec!["render", "-o", path.to_str().unwrap()];
+        args.extend(small);
+        ok(&args);
+        assert!(
+            std::fs::read(&path)
+                .expect("written")
+                .starts_with(b"\x89PNG")
+        );
+    }
+}
+
 #[test]
 fn bench_and_stress_write_their_tables_and_chart() {
     let (json, chart, picture) = (temp("bench.json"), temp("bench.svg"), temp("bench.png"));
