@@ -13,8 +13,12 @@ pub fn write_json(path: &Path, json: &serde_json::Value) -> Result<(), Failure> 
 
 /// Refuses an output `path` (given with `flag`) whose name ends in an extension other than
 /// `ext`: the bytes written are always of that format, and a `.jpg` holding a PNG would
-/// mislead. A name without an extension (`/dev/stdout`, `out`) is taken as it is.
+/// mislead. A name without an extension (`out`), and one that names something other than a
+/// file (`/dev/stdout`, a pipe), are taken as they are.
 pub fn expect_extension(flag: &str, path: &Path, ext: &str) -> Result<(), Failure> {
+    if is_special(path) {
+        return Ok(());
+    }
     match path.extension() {
         Some(e) if !e.eq_ignore_ascii_case(ext) => Err(Failure::bad_input(format!(
             "{flag} {}: this is written as .{ext}, so its name must end in .{ext}",
@@ -30,7 +34,7 @@ pub fn expect_extension(flag: &str, path: &Path, ext: &str) -> Result<(), Failur
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     let fail =
         |e: std::io::Error| Failure::runtime(format!("cannot write {}: {e}", path.display()));
-    if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+    if is_special(path) {
         return std::fs::write(path, bytes).map_err(fail);
     }
     let dir = path
@@ -50,6 +54,11 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
         let _ = std::fs::remove_file(&tmp);
         fail(e)
     })
+}
+
+/// Whether `path` names something other than a file or a folder: a device or a pipe.
+fn is_special(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir())
 }
 
 /// PNG bytes of an 8-bit RGB image.
