@@ -8,6 +8,7 @@ use sdf_runtime::march;
 
 use crate::Failure;
 use crate::files::{expect_extension, png, progress, write_atomically};
+use crate::memory::{GPU_BAND, ensure_fits, per_pixel};
 use crate::options::{BackendKind, Common, load, scene_name};
 
 #[derive(clap::Args)]
@@ -54,6 +55,11 @@ pub fn run(args: Args) -> Result<(), Failure> {
     for file in &files {
         let (_, scene, program) = load(file.map(|p| p.as_path()))?;
         let view = args.common.view(&scene, &program)?;
+        // The GPU's records (or a first CPU render) and the CPU's render to compare them with.
+        let band = if gpu.is_some() { GPU_BAND } else { 0 };
+        let pixels = view.width as u64 * view.height as u64;
+        let what = format!("a check of {} x {}", view.width, view.height);
+        ensure_fits(&what, pixels * 2 * per_pixel::RECORDS + band)?;
         let (render, adapter) = match &gpu {
             Some(gpu) => (
                 gpu.render(&program, &view)?.render,

@@ -10,6 +10,7 @@ mod check;
 mod emit;
 mod files;
 mod html;
+mod memory;
 mod options;
 mod render;
 mod stats;

@@ -11,6 +11,7 @@ use sdf_runtime::march::{self, Lighting, MAX_SIDE, Picture, Render, Shading, Vie
 
 use crate::Failure;
 use crate::files::{expect_extension, png, progress, write_atomically};
+use crate::memory::{GPU_BAND, ensure_fits, per_pixel};
 use crate::options::{Common, load};
 use crate::stats::Stats;
 
@@ -156,6 +157,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         )));
     }
     let gpu = args.common.gpu()?;
+    ensure_render_fits(&args, &view, gpu.as_ref(), stats)?;
     let sampled = View {
         width: view.width * n,
         height: view.height * n,
@@ -217,6 +219,49 @@ pub fn run(args: Args) -> Result<(), Failure> {
         view.height
     );
     Ok(())
+}
+
+/// Refuses a render whose pictures and records would not fit in memory: the picture at
+/// n x n samples a pixel (through the records where it is larger than one of the GPU's
+/// bindings), then where the AOVs (or the figures on the CPU) ask for them the records of one
+/// sample a pixel, which the CPU's render at one sample a pixel already holds.
+fn ensure_render_fits(
+    args: &Args,
+    view: &View,
+    gpu: Option<&Gpu>,
+    stats: bool,
+) -> Result<(), Failure> {
+    let pixels = view.width as u64 * view.height as u64;
+    let samples = pixels * (args.aa * args.aa) as u64;
+    let aov = args.aov.is_some();
+    let through_records = gpu.is_none_or(|g| samples * 4 > g.binding_limit());
+    let mut need = samples * per_pixel::PICTURE;
+    if through_records {
+        need += samples * per_pixel::RECORDS;
+    }
+    let records_again = aov && gpu.is_some() || (aov || stats) && gpu.is_none() && args.aa > 1;
+    if records_again {
+        need += pixels * per_pixel::RECORDS;
+    }
+    if aov {
+        need += pixels * per_pixel::AOV;
+    }
+    if gpu.is_some() && (through_records || aov) {
+        need += GPU_BAND;
+    }
+    let n = args.aa;
+    let what = format!(
+        "a render of {} x {}{}{}",
+        view.width,
+        view.height,
+        if n > 1 {
+            format!(" at {n} x {n} samples a pixel")
+        } else {
+            String::new()
+        },
+        if aov { " with --aov" } else { "" }
+    );
+    ensure_fits(&what, need)
 }
 
 fn ms_since(began: Instant) -> f64 {

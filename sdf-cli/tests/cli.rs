@@ -518,6 +518,48 @@ fn outputs_named_for_another_format_are_refused() {
     }
 }
 
+/// A render whose records cannot fit in the memory there is, is refused before it starts,
+/// with both figures, and writes nothing (at 16384 x 16384 with `--aov`, tens of GB).
+#[test]
+fn work_too_big_for_memory_is_refused_before_it_starts() {
+    let available_gb = std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|info| {
+            let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+            line.split_whitespace().nth(1)?.parse::<f64>().ok()
+        })
+        .map(|kb| kb * 1024.0 / 1e9);
+    // 268 M pixels of records and AOVs: far over 40 GB by the peaks measured.
+    match available_gb {
+        Some(gb) if gb < 40.0 => {}
+        other => {
+            eprintln!("skipped: {other:?} GB available, enough to try");
+            return;
+        }
+    }
+    let (png, exr) = (temp("huge.png"), temp("huge.exr"));
+    let run = sdf(&[
+        "render",
+        "--backend",
+        "cpu",
+        "--width",
+        "16384",
+        "--height",
+        "16384",
+        "-o",
+        png.to_str().unwrap(),
+        "--aov",
+        exr.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("16384 x 16384 with --aov needs about") && stderr.contains("available"),
+        "{stderr}"
+    );
+    assert!(!png.exists() && !exr.exists());
+}
+
 #[test]
 fn bench_and_stress_write_their_tables_and_chart() {
     let (json, chart, picture) = (temp("bench.json"), temp("bench.svg"), temp("bench.png"));

@@ -283,8 +283,9 @@ impl Gpu {
         })
     }
 
-    /// The largest storage binding (and buffer) this device allows.
-    fn binding_limit(&self) -> u64 {
+    /// The largest storage binding (and buffer) this device allows, in bytes: a picture of
+    /// more than a quarter of this many pixels is drawn through the records, in bands.
+    pub fn binding_limit(&self) -> u64 {
         self.binding_limit
     }
 
