@@ -8,7 +8,7 @@ use crate::Failure;
 /// release `sdf render` and `sdf check` at 2048 x 2048, 8192 x 8192 and 16384 x 16384
 /// (lavapipe and the CPU mirror), less the process's own.
 pub mod per_pixel {
-    /// The 8-bit picture: read back, as RGB, and its PNG (measured 4 to 7).
+    /// The 8-bit picture: read back, as RGB, and its PNG (measured 4 to 7; 3.6 in bands).
     pub const PICTURE: u64 = 8;
     /// Every pixel's record, decoded: a render on the CPU mirror, the GPU's records, and a
     /// GPU picture too large for one binding (measured 40 to 43 with the picture).

@@ -222,8 +222,8 @@ pub fn run(args: Args) -> Result<(), Failure> {
 }
 
 /// Refuses a render whose pictures and records would not fit in memory: the picture at
-/// n x n samples a pixel (through the records where it is larger than one of the GPU's
-/// bindings), then where the AOVs (or the figures on the CPU) ask for them the records of one
+/// n x n samples a pixel (the depth view through the records where it is larger than one of
+/// the GPU's bindings), then where the AOVs (or the figures on the CPU) ask for them the records of one
 /// sample a pixel, which the CPU's render at one sample a pixel already holds.
 fn ensure_render_fits(
     args: &Args,
@@ -234,7 +234,9 @@ fn ensure_render_fits(
     let pixels = view.width as u64 * view.height as u64;
     let samples = pixels * (args.aa * args.aa) as u64;
     let aov = args.aov.is_some();
-    let through_records = gpu.is_none_or(|g| samples * 4 > g.binding_limit());
+    // A GPU picture larger than one binding is drawn in bands, but for its depth view.
+    let depth = args.view.picture() == Picture::Depth;
+    let through_records = gpu.is_none_or(|g| depth && samples * 4 > g.binding_limit());
     let mut need = samples * per_pixel::PICTURE;
     if through_records {
         need += samples * per_pixel::RECORDS;

@@ -120,6 +120,40 @@ fn records_in_bands_are_the_records_of_one_dispatch() {
     );
 }
 
+/// A picture larger than one binding is drawn in bands of rows through the picture stage
+/// itself (its depth view through the records): every picture kind is the one band's
+/// picture, and so are its costs, counted over the bands, and a sequence of such frames.
+#[test]
+fn pictures_in_bands_are_the_picture_of_one_band() {
+    let Some(gpu) = gpu() else { return };
+    let (s, program) = scene(include_str!("../../examples/twisted.sdf"));
+    let view = View::of_scene(&s, 72, 50);
+    let renderer = || {
+        gpu.renderer(&program, &view.lighting, view.settings.method)
+            .expect("compiles")
+    };
+    let mut whole = renderer();
+    // 16 rows of a picture a band: four bands, the last of two rows.
+    let mut banded = renderer().with_picture_band_bytes(72 * 16 * 4);
+    for picture in Picture::ALL {
+        let one = whole.counted_picture(&view, picture).expect("draws");
+        let bands = banded.counted_picture(&view, picture).expect("draws");
+        // The depth view's greys come from the records there, rounded on the host.
+        let levels = if picture == Picture::Depth { 1 } else { 0 };
+        assert_eq!(differing(&bands.rgb, &one.rgb, levels), 0, "{picture:?}");
+        assert_eq!(bands.costs, one.costs, "{picture:?}");
+        assert!(one.costs.is_some_and(|c| c.primitive_evaluations > 0));
+    }
+    let shaded = whole.picture(&view, Picture::Color).expect("draws").rgb;
+    let mut frames = Vec::new();
+    banded
+        .sequence(&[view.clone(), view.clone()], Picture::Color, |i, p| {
+            frames.push((i, p.rgb))
+        })
+        .expect("draws");
+    assert_eq!(frames, vec![(0, shaded.clone()), (1, shaded)]);
+}
+
 #[test]
 fn the_pre_pass_on_the_gpu_spends_what_the_cpu_mirror_spends() {
     let Some(gpu) = gpu() else { return };

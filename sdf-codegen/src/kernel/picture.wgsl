@@ -1,7 +1,8 @@
 //! The picture stage: the 8-bit picture of every pixel of the band, `sdf_march::Picture`
-//! on the GPU (`Render::rgb8`), packed RGBA8 with alpha 1. The depth picture takes two
-//! passes: the first stores each hit's depth as ordered bits and the frame's nearest and
-//! farthest hit, the second turns them into greys. Where `frame.count` is 1 it also sums
+//! on the GPU (`Render::rgb8`), packed RGBA8 with alpha 1, the band's rows from the start
+//! of `picture`. The depth picture (of one band, the whole frame) takes two passes: the
+//! first stores each hit's depth as ordered bits and the frame's nearest and farthest hit,
+//! the second turns them into greys. Where `frame.count` is 1 it also sums
 //! the frame's evaluations and primitive evaluations, so that the costs need no records.
 @group(0) @binding(1) var<storage, read_write> picture: array<u32>;
 // The nearest and farthest hit's depth, as ordered bits (0xffffffff and 0 before the frame),
@@ -17,7 +18,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let px = frame.tile_origin + id.xy;
-    let i = px.y * frame.resolution.x + px.x;
+    let i = id.y * frame.tile_size.x + id.x;
     if frame.pass_kind == PASS_DEPTH {
         picture[i] = depth_grey(picture[i]);
         return;

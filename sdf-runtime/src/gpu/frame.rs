@@ -52,8 +52,9 @@ pub(super) struct Target {
 pub(super) enum TimerUse {
     /// A picture frame in readback slot `n`.
     Slot(usize),
-    /// A frame of records, a pair of queries per band.
-    Records,
+    /// A frame drawn in bands (records, or a picture larger than a binding), a pair of
+    /// queries per band.
+    Bands,
     /// A frame that `Renderer::draw` drew, in ring slot `n`.
     Draw(usize),
     /// A block of frames timed back to back.
@@ -346,11 +347,7 @@ pub(super) fn write_slots(gpu: &Gpu, frame: &Prepared, view: &View) {
     };
     put(PREPASS_SLOT, slot(whole, Pass::Prepass));
     put(DEPTH_SLOT, slot(whole, Pass::Depth));
-    let bands: &[Tile] = match frame.output {
-        Output::Records => &target.bands,
-        Output::Picture(_) => std::slice::from_ref(&whole),
-    };
-    for (i, band) in bands.iter().enumerate() {
+    for (i, band) in target.bands.iter().enumerate() {
         put(FIRST_BAND_SLOT + i, slot(*band, Pass::Pixels));
     }
     gpu.queue.write_buffer(&target.slots, 0, &bytes);

@@ -474,15 +474,16 @@ impl Gpu {
         self.map(&staging, size)
     }
 
-    /// `buffer` (which must allow `COPY_SRC`) read back through one readback buffer of at
-    /// most `piece` bytes (a multiple of 4), handed to `each` a piece at a time in order.
+    /// The first `size` bytes of `buffer` (which must allow `COPY_SRC`) read back through one
+    /// readback buffer of at most `piece` bytes (a multiple of 4), handed to `each` a piece
+    /// at a time in order.
     fn read_in_pieces(
         &self,
         buffer: &wgpu::Buffer,
+        size: u64,
         piece: u64,
         mut each: impl FnMut(&[u8]),
     ) -> Result<(), GpuError> {
-        let size = buffer.size();
         let staging = self.buffer(
             "readback",
             piece.min(size),

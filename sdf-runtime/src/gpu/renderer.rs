@@ -9,7 +9,8 @@
 //! [`Renderer::time`]).
 //!
 //! Full records of an image larger than one storage binding go in bands of rows, one pass
-//! and one readback each; so does a picture larger than one binding, through the records.
+//! and one readback each; so does a picture larger than one binding (its depth view, whose
+//! greys need the whole frame's depth range first, through the records).
 
 use std::time::Instant;
 
@@ -139,6 +140,8 @@ pub struct Renderer<'g> {
     picture: Option<StageKernel>,
     /// The most output bytes one band of records writes.
     band_bytes: u64,
+    /// The most output bytes one band of a picture writes (by default, one binding's).
+    picture_band_bytes: u64,
     /// The threads of one workgroup, as the kernel declares them.
     workgroup: [u32; 2],
     /// The pipelines this renderer has created (not those the device kept from before).
@@ -201,6 +204,7 @@ impl Gpu {
             records: None,
             picture: None,
             band_bytes: BAND_BYTES,
+            picture_band_bytes: u64::MAX,
             workgroup: WORKGROUP,
             pipelines: 0,
             draw_times: Default::default(),
@@ -229,6 +233,7 @@ impl Gpu {
             records: Some(kernel),
             picture: None,
             band_bytes: BAND_BYTES,
+            picture_band_bytes: u64::MAX,
             workgroup: WORKGROUP,
             pipelines: made as usize,
             draw_times: Default::default(),
@@ -252,6 +257,14 @@ impl Renderer<'_> {
     #[doc(hidden)]
     pub fn with_band_bytes(mut self, bytes: u64) -> Self {
         self.band_bytes = bytes;
+        self
+    }
+
+    /// Limits a band of a picture to `bytes` (at least a row of eight pixels), so that tests
+    /// can take the path of pictures larger than a binding.
+    #[doc(hidden)]
+    pub fn with_picture_band_bytes(mut self, bytes: u64) -> Self {
+        self.picture_band_bytes = bytes;
         self
     }
 
@@ -285,7 +298,7 @@ impl Renderer<'_> {
         let (mut ms, mut wall_ms) = (0.0, 0.0);
         let mut primitive_evaluations = 0;
         let bands = frame.target.bands.len();
-        let timer = frame.target.timer(gpu, TimerUse::Records, bands)?;
+        let timer = frame.target.timer(gpu, TimerUse::Bands, bands)?;
         let starts = match frame.marching.prepass {
             true => Some(frame.target.starts_readback(gpu)?),
             false => None,
@@ -364,7 +377,7 @@ impl Renderer<'_> {
     /// costs the host no more than the picture itself and one piece.)
     pub fn picture(&mut self, view: &View, picture: Picture) -> Result<GpuPicture, GpuError> {
         if !self.picture_fits(view) {
-            return self.picture_from_records(view, picture);
+            return self.picture_in_bands(view, picture, false);
         }
         self.submit_picture(view, picture, None, 0, false)?
             .finish(self.gpu)
@@ -378,13 +391,83 @@ impl Renderer<'_> {
         picture: Picture,
     ) -> Result<GpuPicture, GpuError> {
         if !self.picture_fits(view) {
-            return self.picture_from_records(view, picture);
+            return self.picture_in_bands(view, picture, true);
         }
         self.submit_picture(view, picture, None, 0, true)?
             .finish(self.gpu)
     }
 
-    /// A picture larger than one binding, from the records (drawn in bands).
+    /// A picture larger than one binding, drawn in bands of rows, each read back before the
+    /// next is drawn (its costs summed over the bands where `count`); the depth picture, whose
+    /// greys need the whole frame's depth range first, from the records.
+    fn picture_in_bands(
+        &mut self,
+        view: &View,
+        picture: Picture,
+        count: bool,
+    ) -> Result<GpuPicture, GpuError> {
+        if picture == Picture::Depth {
+            return self.picture_from_records(view, picture);
+        }
+        let gpu = self.gpu;
+        self.holds = None;
+        let mut frame = self.prepare(view, Output::Picture(picture))?;
+        frame.count = count;
+        let bands = frame.target.bands.clone();
+        let timer = frame.target.timer(gpu, TimerUse::Bands, bands.len())?;
+        let sums = match count {
+            true => Some(frame.target.sums_readback(gpu)?),
+            false => None,
+        };
+        let mut rgb = Vec::with_capacity(3 * view.width as usize * view.height as usize);
+        let start = Instant::now();
+        write_slots(gpu, &frame, view);
+        for (b, band) in bands.iter().enumerate() {
+            let last = b + 1 == bands.len();
+            gpu.checked(GpuError::Runtime, || {
+                let mut encoder = gpu.device.create_command_encoder(&Default::default());
+                let query = timer.as_ref().map(|t| (&t.queries, b as u32));
+                encode_pass(&mut encoder, &frame, Some(b), b == 0, query);
+                if let Some(sums) = sums.as_ref().filter(|_| last) {
+                    encoder.copy_buffer_to_buffer(&frame.target.sums, 0, sums, 0, sums.size());
+                }
+                gpu.queue.submit([encoder.finish()]);
+            })?;
+            let bytes = 4 * band.size[0] as u64 * band.size[1] as u64;
+            gpu.read_in_pieces(&frame.target.output, bytes, READ_PIECE, |rgba| {
+                rgb.extend(rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]))
+            })?;
+        }
+        let wall_ms = start.elapsed().as_secs_f64() * 1e3;
+        let ms = match &timer {
+            Some(t) => t.read(gpu)?.iter().sum(),
+            None => wall_ms,
+        };
+        let costs = match sums {
+            Some(sums) => {
+                let (evaluations, primitive_evaluations) = costs_of(&gpu.map(&sums, sums.size())?);
+                Some(FrameCosts {
+                    pixels: view.width as u64 * view.height as u64,
+                    evaluations,
+                    primitive_evaluations,
+                })
+            }
+            None => None,
+        };
+        Ok(GpuPicture {
+            width: view.width,
+            height: view.height,
+            rgb,
+            timing: Timing {
+                ms,
+                source: gpu.timing_source(),
+                wall_ms,
+            },
+            costs,
+        })
+    }
+
+    /// The depth picture larger than one binding, from the records (drawn in bands).
     fn picture_from_records(
         &mut self,
         view: &View,
@@ -416,7 +499,7 @@ impl Renderer<'_> {
     ) -> Result<(), GpuError> {
         if views.iter().any(|v| !self.picture_fits(v)) {
             for (i, view) in views.iter().enumerate() {
-                each(i, self.picture_from_records(view, picture)?);
+                each(i, self.picture(view, picture)?);
             }
             return Ok(());
         }
@@ -614,9 +697,11 @@ impl Renderer<'_> {
         })
     }
 
-    /// Whether `view`'s picture fits in one storage binding.
+    /// Whether `view`'s picture fits in one band: one storage binding, or what the tests
+    /// allow a band.
     fn picture_fits(&self, view: &View) -> bool {
-        view.width as u64 * view.height as u64 * 4 <= self.gpu.binding_limit()
+        let limit = self.gpu.binding_limit().min(self.picture_band_bytes);
+        view.width as u64 * view.height as u64 * 4 <= limit
     }
 
     /// Encodes and submits one picture frame, copied into readback slot `slot` if given
@@ -677,10 +762,10 @@ impl Renderer<'_> {
     /// the resources of the view's size, and writes the view's parameters.
     fn prepare(&mut self, view: &View, output: Output) -> Result<Prepared<'_>, GpuError> {
         let marching = self.marching(view)?;
-        let (gpu, band_bytes, workgroup) = (self.gpu, self.band_bytes, self.workgroup);
-        let (stage, bytes_per_pixel) = match output {
-            Output::Records => (Stage::Compute, PIXEL_SIZE as u64),
-            Output::Picture(_) => (Stage::Picture, 4),
+        let (gpu, workgroup) = (self.gpu, self.workgroup);
+        let (stage, bytes_per_pixel, band_bytes) = match output {
+            Output::Records => (Stage::Compute, PIXEL_SIZE as u64, self.band_bytes),
+            Output::Picture(_) => (Stage::Picture, 4, self.picture_band_bytes),
         };
         let kernel = self.kernel(stage)?;
         write_params(gpu, kernel, view);
@@ -828,7 +913,9 @@ impl InFlight {
         match self.picture {
             Readback::Slot(mapping) => mapping.finish_with(gpu, |rgba| rgb_of(rgba, &mut rgb))?,
             Readback::Pieces(output) => {
-                gpu.read_in_pieces(&output, READ_PIECE, |rgba| rgb_of(rgba, &mut rgb))?
+                gpu.read_in_pieces(&output, output.size(), READ_PIECE, |rgba| {
+                    rgb_of(rgba, &mut rgb)
+                })?
             }
         }
         let wall_ms = self.start.elapsed().as_secs_f64() * 1e3;
