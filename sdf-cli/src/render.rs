@@ -222,9 +222,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
 }
 
 /// Refuses a render whose pictures and records would not fit in memory: the picture at
-/// n x n samples a pixel (the depth view through the records where it is larger than one of
-/// the GPU's bindings), then where the AOVs (or the figures on the CPU) ask for them the records of one
-/// sample a pixel, which the CPU's render at one sample a pixel already holds.
+/// n x n samples a pixel (on the CPU, and for the depth view larger than one of the GPU's
+/// bindings, through the records), then the records of one sample a pixel where the AOVs or
+/// the CPU's figures ask for them and the picture's render does not hold them.
 fn ensure_render_fits(
     args: &Args,
     view: &View,
@@ -241,7 +241,10 @@ fn ensure_render_fits(
     if through_records {
         need += samples * per_pixel::RECORDS;
     }
-    let records_again = aov && gpu.is_some() || (aov || stats) && gpu.is_none() && args.aa > 1;
+    let records_again = match gpu {
+        Some(_) => aov,
+        None => (aov || stats) && args.aa > 1,
+    };
     if records_again {
         need += pixels * per_pixel::RECORDS;
     }

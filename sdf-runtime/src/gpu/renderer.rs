@@ -435,7 +435,7 @@ impl Renderer<'_> {
             })?;
             let bytes = 4 * band.size[0] as u64 * band.size[1] as u64;
             gpu.read_in_pieces(&frame.target.output, bytes, READ_PIECE, |rgba| {
-                rgb.extend(rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]))
+                push_rgb(rgba, &mut rgb)
             })?;
         }
         let wall_ms = start.elapsed().as_secs_f64() * 1e3;
@@ -884,6 +884,11 @@ fn picture_encoder(
     encoder
 }
 
+/// Appends the RGB of RGBA pixels to `rgb`.
+fn push_rgb(rgba: &[u8], rgb: &mut Vec<u8>) {
+    rgb.extend(rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]));
+}
+
 /// A picture frame submitted and not yet read back.
 struct InFlight {
     index: usize,
@@ -906,15 +911,12 @@ enum Readback {
 
 impl InFlight {
     fn finish(self, gpu: &Gpu) -> Result<GpuPicture, GpuError> {
-        let rgb_of = |rgba: &[u8], rgb: &mut Vec<u8>| {
-            rgb.extend(rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]));
-        };
         let mut rgb = Vec::with_capacity(3 * self.width as usize * self.height as usize);
         match self.picture {
-            Readback::Slot(mapping) => mapping.finish_with(gpu, |rgba| rgb_of(rgba, &mut rgb))?,
+            Readback::Slot(mapping) => mapping.finish_with(gpu, |rgba| push_rgb(rgba, &mut rgb))?,
             Readback::Pieces(output) => {
                 gpu.read_in_pieces(&output, output.size(), READ_PIECE, |rgba| {
-                    rgb_of(rgba, &mut rgb)
+                    push_rgb(rgba, &mut rgb)
                 })?
             }
         }
