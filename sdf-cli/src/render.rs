@@ -222,9 +222,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
 }
 
 /// Refuses a render whose pictures and records would not fit in memory: the picture at
-/// n x n samples a pixel (on the CPU, and for the depth view larger than one of the GPU's
-/// bindings, through the records), then the records of one sample a pixel where the AOVs or
-/// the CPU's figures ask for them and the picture's render does not hold them.
+/// n x n samples a pixel (on the CPU, through the records), then the records of one sample a
+/// pixel where the AOVs or the CPU's figures ask for them and the picture's render does not
+/// hold them.
 fn ensure_render_fits(
     args: &Args,
     view: &View,
@@ -234,9 +234,7 @@ fn ensure_render_fits(
     let pixels = view.width as u64 * view.height as u64;
     let samples = pixels * (args.aa * args.aa) as u64;
     let aov = args.aov.is_some();
-    // A GPU picture larger than one binding is drawn in bands, but for its depth view.
-    let depth = args.view.picture() == Picture::Depth;
-    let through_records = gpu.is_none_or(|g| depth && samples * 4 > g.binding_limit());
+    let through_records = gpu.is_none();
     let mut need = samples * per_pixel::PICTURE;
     if through_records {
         need += samples * per_pixel::RECORDS;

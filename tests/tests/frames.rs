@@ -120,9 +120,9 @@ fn records_in_bands_are_the_records_of_one_dispatch() {
     );
 }
 
-/// A picture larger than one binding is drawn in bands of rows through the picture stage
-/// itself (its depth view through the records): every picture kind is the one band's
-/// picture, and so are its costs, counted over the bands, and a sequence of such frames.
+/// A picture larger than one binding is drawn in bands of rows (the depth view's twice, the
+/// first time for the frame's depth range): every picture kind is the one band's picture bit
+/// for bit, and so are its costs, counted over the bands, and a sequence of such frames.
 #[test]
 fn pictures_in_bands_are_the_picture_of_one_band() {
     let Some(gpu) = gpu() else { return };
@@ -138,9 +138,7 @@ fn pictures_in_bands_are_the_picture_of_one_band() {
     for picture in Picture::ALL {
         let one = whole.counted_picture(&view, picture).expect("draws");
         let bands = banded.counted_picture(&view, picture).expect("draws");
-        // The depth view's greys come from the records there, rounded on the host.
-        let levels = if picture == Picture::Depth { 1 } else { 0 };
-        assert_eq!(differing(&bands.rgb, &one.rgb, levels), 0, "{picture:?}");
+        assert_eq!(bands.rgb, one.rgb, "{picture:?}");
         assert_eq!(bands.costs, one.costs, "{picture:?}");
         assert!(one.costs.is_some_and(|c| c.primitive_evaluations > 0));
     }

@@ -62,8 +62,16 @@ pub(super) enum TimerUse {
 }
 
 const PREPASS_SLOT: usize = 0;
-const DEPTH_SLOT: usize = 1;
-const FIRST_BAND_SLOT: usize = 2;
+
+/// The uniform slot of band `b`'s pixels.
+fn pixels_slot(b: usize) -> usize {
+    1 + 2 * b
+}
+
+/// The uniform slot of band `b`'s depth greys (the depth picture's second pass).
+fn depth_slot(b: usize) -> usize {
+    2 + 2 * b
+}
 
 impl StageKernel {
     /// The kernel whose text is `text` (`source` as wgpu takes it), with its pipeline made
@@ -145,7 +153,7 @@ impl Target {
         let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC;
         let slots = gpu.buffer(
             "frames",
-            SLOT * (FIRST_BAND_SLOT + bands.len()) as u64,
+            SLOT * (1 + 2 * bands.len()) as u64,
             wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         )?;
         let output = gpu.buffer("output", rows as u64 * row, storage)?;
@@ -160,7 +168,7 @@ impl Target {
             SUMS as u64 * 4,
             storage | wgpu::BufferUsages::COPY_DST,
         )?;
-        let groups = (0..FIRST_BAND_SLOT + bands.len())
+        let groups = (0..1 + 2 * bands.len())
             .map(|slot| {
                 gpu.checked(GpuError::Runtime, || {
                     let entries = [
@@ -346,9 +354,9 @@ pub(super) fn write_slots(gpu: &Gpu, frame: &Prepared, view: &View) {
         bytes[at..at + FRAME_SIZE].copy_from_slice(bytemuck::bytes_of(&f));
     };
     put(PREPASS_SLOT, slot(whole, Pass::Prepass));
-    put(DEPTH_SLOT, slot(whole, Pass::Depth));
-    for (i, band) in target.bands.iter().enumerate() {
-        put(FIRST_BAND_SLOT + i, slot(*band, Pass::Pixels));
+    for (b, band) in target.bands.iter().enumerate() {
+        put(pixels_slot(b), slot(*band, Pass::Pixels));
+        put(depth_slot(b), slot(*band, Pass::Depth));
     }
     gpu.queue.write_buffer(&target.slots, 0, &bytes);
     if frame.depth() || frame.count {
@@ -358,12 +366,13 @@ pub(super) fn write_slots(gpu: &Gpu, frame: &Prepared, view: &View) {
     }
 }
 
-/// One compute pass of a frame: the pre-pass (with `first`), the pixels of band `band` (all
-/// of them for `None`), and the depth pass, between the timestamp pair `query` if given.
+/// One compute pass of a frame: the pre-pass (with `first`), the pixels of band `band` (of
+/// the only band, where the frame fits one), and for the depth picture the band's greys,
+/// between the timestamp pair `query` if given.
 pub(super) fn encode_pass(
     encoder: &mut wgpu::CommandEncoder,
     frame: &Prepared,
-    band: Option<usize>,
+    band: usize,
     first: bool,
     query: Option<(&wgpu::QuerySet, u32)>,
 ) {
@@ -398,18 +407,13 @@ pub(super) fn encode_pass(
         let [x, y] = groups(prepass::tiles(w, h));
         pass.dispatch_workgroups(x, y, 1);
     }
-    let band_slot = FIRST_BAND_SLOT + band.unwrap_or(0);
-    let size = match band {
-        Some(b) => target.bands[b].size,
-        None => [w, h],
-    };
+    let b = band;
+    let [x, y] = groups(target.bands[b].size);
     pass.set_pipeline(&frame.passes.main);
-    pass.set_bind_group(0, &target.groups[band_slot], &[]);
-    let [x, y] = groups(size);
+    pass.set_bind_group(0, &target.groups[pixels_slot(b)], &[]);
     pass.dispatch_workgroups(x, y, 1);
     if frame.depth() {
-        pass.set_bind_group(0, &target.groups[DEPTH_SLOT], &[]);
-        let [x, y] = groups([w, h]);
+        pass.set_bind_group(0, &target.groups[depth_slot(b)], &[]);
         pass.dispatch_workgroups(x, y, 1);
     }
 }

@@ -283,10 +283,8 @@ impl Gpu {
         })
     }
 
-    /// The largest storage binding (and buffer) this device allows, in bytes: a picture of
-    /// more than a quarter of this many pixels is drawn in bands of rows (its depth view
-    /// through the records).
-    pub fn binding_limit(&self) -> u64 {
+    /// The largest storage binding (and buffer) this device allows, in bytes.
+    fn binding_limit(&self) -> u64 {
         self.binding_limit
     }
 

@@ -9,8 +9,8 @@
 //! [`Renderer::time`]).
 //!
 //! Full records of an image larger than one storage binding go in bands of rows, one pass
-//! and one readback each; so does a picture larger than one binding (its depth view, whose
-//! greys need the whole frame's depth range first, through the records).
+//! and one readback each; so does a picture larger than one binding (its depth view twice,
+//! since its greys need the whole frame's depth range first).
 
 use std::time::Instant;
 
@@ -314,7 +314,7 @@ impl Renderer<'_> {
                 encode_pass(
                     &mut encoder,
                     &frame,
-                    Some(b),
+                    b,
                     first,
                     timer.as_ref().map(|t| (&t.queries, b as u32)),
                 );
@@ -398,23 +398,24 @@ impl Renderer<'_> {
     }
 
     /// A picture larger than one binding, drawn in bands of rows, each read back before the
-    /// next is drawn (its costs summed over the bands where `count`); the depth picture, whose
-    /// greys need the whole frame's depth range first, from the records.
+    /// next is drawn (its costs summed over the bands where `count`). The depth picture's
+    /// greys need the whole frame's depth range first: its bands are drawn twice, the first
+    /// time for the range (and the costs) alone, and timed both times.
     fn picture_in_bands(
         &mut self,
         view: &View,
         picture: Picture,
         count: bool,
     ) -> Result<GpuPicture, GpuError> {
-        if picture == Picture::Depth {
-            return self.picture_from_records(view, picture);
-        }
         let gpu = self.gpu;
         self.holds = None;
         let mut frame = self.prepare(view, Output::Picture(picture))?;
         frame.count = count;
         let bands = frame.target.bands.clone();
-        let timer = frame.target.timer(gpu, TimerUse::Bands, bands.len())?;
+        let sweeps = if frame.depth() { 2 } else { 1 };
+        let timer = frame
+            .target
+            .timer(gpu, TimerUse::Bands, sweeps * bands.len())?;
         let sums = match count {
             true => Some(frame.target.sums_readback(gpu)?),
             false => None,
@@ -422,21 +423,29 @@ impl Renderer<'_> {
         let mut rgb = Vec::with_capacity(3 * view.width as usize * view.height as usize);
         let start = Instant::now();
         write_slots(gpu, &frame, view);
-        for (b, band) in bands.iter().enumerate() {
-            let last = b + 1 == bands.len();
-            gpu.checked(GpuError::Runtime, || {
-                let mut encoder = gpu.device.create_command_encoder(&Default::default());
-                let query = timer.as_ref().map(|t| (&t.queries, b as u32));
-                encode_pass(&mut encoder, &frame, Some(b), b == 0, query);
-                if let Some(sums) = sums.as_ref().filter(|_| last) {
-                    encoder.copy_buffer_to_buffer(&frame.target.sums, 0, sums, 0, sums.size());
+        for sweep in 0..sweeps {
+            let read = sweep + 1 == sweeps;
+            for (b, band) in bands.iter().enumerate() {
+                // The costs of the first sweep, before a second adds them again.
+                let costs_done = sweep == 0 && b + 1 == bands.len();
+                gpu.checked(GpuError::Runtime, || {
+                    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+                    let pair = (sweep * bands.len() + b) as u32;
+                    let query = timer.as_ref().map(|t| (&t.queries, pair));
+                    encode_pass(&mut encoder, &frame, b, b == 0, query);
+                    if let Some(sums) = sums.as_ref().filter(|_| costs_done) {
+                        let from = &frame.target.sums;
+                        encoder.copy_buffer_to_buffer(from, 0, sums, 0, sums.size());
+                    }
+                    gpu.queue.submit([encoder.finish()]);
+                })?;
+                if read {
+                    let bytes = 4 * band.size[0] as u64 * band.size[1] as u64;
+                    gpu.read_in_pieces(&frame.target.output, bytes, READ_PIECE, |rgba| {
+                        push_rgb(rgba, &mut rgb)
+                    })?;
                 }
-                gpu.queue.submit([encoder.finish()]);
-            })?;
-            let bytes = 4 * band.size[0] as u64 * band.size[1] as u64;
-            gpu.read_in_pieces(&frame.target.output, bytes, READ_PIECE, |rgba| {
-                push_rgb(rgba, &mut rgb)
-            })?;
+            }
         }
         let wall_ms = start.elapsed().as_secs_f64() * 1e3;
         let ms = match &timer {
@@ -464,27 +473,6 @@ impl Renderer<'_> {
                 wall_ms,
             },
             costs,
-        })
-    }
-
-    /// The depth picture larger than one binding, from the records (drawn in bands).
-    fn picture_from_records(
-        &mut self,
-        view: &View,
-        picture: Picture,
-    ) -> Result<GpuPicture, GpuError> {
-        let frame = self.render(view)?;
-        let render = &frame.render;
-        Ok(GpuPicture {
-            width: view.width,
-            height: view.height,
-            rgb: render.rgb8(picture, view.settings.max_steps),
-            timing: frame.timing,
-            costs: render.primitive_evaluations.map(|p| FrameCosts {
-                pixels: render.pixels.len() as u64,
-                evaluations: render.evaluations(),
-                primitive_evaluations: p,
-            }),
         })
     }
 
@@ -540,10 +528,7 @@ impl Renderer<'_> {
         }
         self.holds = None;
         let frame = self.prepare(view, output)?;
-        let bands = match output {
-            Output::Records => frame.target.bands.len(),
-            Output::Picture(_) => 1,
-        };
+        let bands = frame.target.bands.len();
         let timer = frame.target.timer(gpu, TimerUse::Block, frames * bands)?;
         let mut start = Instant::now();
         for k in 0..2 * frames {
@@ -559,8 +544,7 @@ impl Renderer<'_> {
                         .then_some(())
                         .and(timer.as_ref())
                         .map(|t| (&t.queries, ((k - frames) * bands + b) as u32));
-                    let band = (output == Output::Records).then_some(b);
-                    encode_pass(&mut encoder, &frame, band, b == 0, query);
+                    encode_pass(&mut encoder, &frame, b, b == 0, query);
                 }
                 gpu.queue.submit([encoder.finish()]);
             })?;
@@ -871,13 +855,7 @@ fn picture_encoder(
 ) -> wgpu::CommandEncoder {
     let mut encoder = gpu.device.create_command_encoder(&Default::default());
     write_slots(gpu, frame, view);
-    encode_pass(
-        &mut encoder,
-        frame,
-        None,
-        true,
-        timer.map(|t| (&t.queries, 0)),
-    );
+    encode_pass(&mut encoder, frame, 0, true, timer.map(|t| (&t.queries, 0)));
     if let Some(t) = timer {
         t.resolve(&mut encoder);
     }
