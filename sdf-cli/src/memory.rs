@@ -10,8 +10,8 @@ use crate::Failure;
 pub mod per_pixel {
     /// The 8-bit picture: read back, as RGB, and its PNG (measured 4 to 7; 3.6 in bands).
     pub const PICTURE: u64 = 8;
-    /// Every pixel's record, decoded: a render on the CPU mirror, the GPU's records, and a
-    /// GPU picture too large for one binding (measured 40 to 43 with the picture).
+    /// Every pixel's record, decoded: a render on the CPU mirror, or the GPU's records
+    /// (measured 40 to 43 with the picture).
     pub const RECORDS: u64 = 48;
     /// The AOVs' float channels and their encoding, beside the records (measured 41 to 47).
     pub const AOV: u64 = 56;
