@@ -452,28 +452,9 @@ impl Renderer<'_> {
             Some(t) => t.read(gpu)?.iter().sum(),
             None => wall_ms,
         };
-        let costs = match sums {
-            Some(sums) => {
-                let (evaluations, primitive_evaluations) = costs_of(&gpu.map(&sums, sums.size())?);
-                Some(FrameCosts {
-                    pixels: view.width as u64 * view.height as u64,
-                    evaluations,
-                    primitive_evaluations,
-                })
-            }
-            None => None,
-        };
-        Ok(GpuPicture {
-            width: view.width,
-            height: view.height,
-            rgb,
-            timing: Timing {
-                ms,
-                source: gpu.timing_source(),
-                wall_ms,
-            },
-            costs,
-        })
+        let sums = sums.map(|s| gpu.map(&s, s.size())).transpose()?;
+        let size = (view.width, view.height);
+        Ok(GpuPicture::read_back(gpu, size, rgb, (ms, wall_ms), sums))
     }
 
     /// Draws `picture` of each of `views` in turn and hands each to `each` with its index,
@@ -903,20 +884,33 @@ impl InFlight {
             Some(t) => gpu.pair_ms(&t.finish(gpu)?).iter().sum(),
             None => wall_ms,
         };
-        let costs = match self.costs {
-            Some(sums) => {
-                let (evaluations, primitive_evaluations) = costs_of(&sums.finish(gpu)?);
-                Some(FrameCosts {
-                    pixels: self.width as u64 * self.height as u64,
-                    evaluations,
-                    primitive_evaluations,
-                })
+        let sums = self.costs.map(|s| s.finish(gpu)).transpose()?;
+        let size = (self.width, self.height);
+        Ok(GpuPicture::read_back(gpu, size, rgb, (ms, wall_ms), sums))
+    }
+}
+
+impl GpuPicture {
+    /// A picture of `width` x `height` read back as `rgb`, its GPU and wall-clock ms, and
+    /// its costs from the bytes of the frame's sums where it was counted.
+    fn read_back(
+        gpu: &Gpu,
+        (width, height): (u32, u32),
+        rgb: Vec<u8>,
+        (ms, wall_ms): (f64, f64),
+        sums: Option<Vec<u8>>,
+    ) -> GpuPicture {
+        let costs = sums.map(|bytes| {
+            let (evaluations, primitive_evaluations) = costs_of(&bytes);
+            FrameCosts {
+                pixels: width as u64 * height as u64,
+                evaluations,
+                primitive_evaluations,
             }
-            None => None,
-        };
-        Ok(GpuPicture {
-            width: self.width,
-            height: self.height,
+        });
+        GpuPicture {
+            width,
+            height,
             rgb,
             timing: Timing {
                 ms,
@@ -924,6 +918,6 @@ impl InFlight {
                 wall_ms,
             },
             costs,
-        })
+        }
     }
 }
