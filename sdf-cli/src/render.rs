@@ -234,23 +234,20 @@ fn ensure_render_fits(
     let pixels = view.width as u64 * view.height as u64;
     let samples = pixels * (args.aa * args.aa) as u64;
     let aov = args.aov.is_some();
-    let through_records = gpu.is_none();
     let mut need = samples * per_pixel::PICTURE;
-    if through_records {
-        need += samples * per_pixel::RECORDS;
-    }
-    let records_again = match gpu {
-        Some(_) => aov,
-        None => (aov || stats) && args.aa > 1,
-    };
-    if records_again {
-        need += pixels * per_pixel::RECORDS;
+    match gpu {
+        // The picture alone comes back; the AOVs' records from one more render.
+        Some(_) if aov => need += pixels * per_pixel::RECORDS + GPU_BAND,
+        Some(_) => {}
+        None => {
+            need += samples * per_pixel::RECORDS;
+            if (aov || stats) && args.aa > 1 {
+                need += pixels * per_pixel::RECORDS;
+            }
+        }
     }
     if aov {
         need += pixels * per_pixel::AOV;
-    }
-    if gpu.is_some() && (through_records || aov) {
-        need += GPU_BAND;
     }
     let n = args.aa;
     let what = format!(

@@ -529,9 +529,10 @@ fn work_too_big_for_memory_is_refused_before_it_starts() {
             line.split_whitespace().nth(1)?.parse::<f64>().ok()
         })
         .map(|kb| kb * 1024.0 / 1e9);
-    // 268 M pixels of records and AOVs: far over 40 GB by the peaks measured.
+    // 268 M pixels of a picture, records and AOVs on the CPU: about 30 GB by the estimate
+    // (`memory::per_pixel`); with more available than that, the render would run.
     match available_gb {
-        Some(gb) if gb < 40.0 => {}
+        Some(gb) if gb < 28.0 => {}
         other => {
             eprintln!("skipped: {other:?} GB available, enough to try");
             return;

@@ -583,8 +583,8 @@ fn a_traced_ray_through_a_group_matches_the_mirror() {
 /// Error bounds prune too (`Bounded`, which `check` uses for every reading's error): at
 /// points in and around big scenes the pruned bound has the unpruned value bit for bit, is no
 /// wider than the unpruned bound, and still covers the f32 evaluation, while evaluating fewer
-/// primitives than unpruned and about as few as pruned f32. The f32 value comes from the unpruned tape, so the pruning under test
-/// does not produce its own reference.
+/// primitives than unpruned and about as few as pruned f32. The f32 value comes from the
+/// unpruned tape, so the pruning under test does not produce its own reference.
 #[test]
 fn pruned_error_bounds_cover_f32_and_are_no_wider_than_unpruned() {
     use sdf_dsl::eval::{Bounded, CpuF32, Wanted, WgslF32};

@@ -30,10 +30,11 @@
 //!   marches stop where the field reads below ε, after reading at least ε one step before
 //!   (the chapter's loop) or on either side of the surface (a refinement, which ends below
 //!   ε in absolute value); along the ray the field falls at the slope `s = |∇f · rd|`, so
-//!   the two stopping points are at most `(ε + 2δ) / s` apart (`(2ε + 2δ) / s` after a refinement), where δ bounds the
-//!   candidate's error in reading the field there: the error of evaluating the Program in
-//!   f32 under the WGSL accuracy rules (propagated instruction by instruction by
-//!   [`Bounded<WgslF32>`](sdf_dsl::eval::Bounded), fused multiply-adds and flushed
+//!   the two stopping points are at most `(ε + 2δ) / s` apart (`(2ε + 2δ) / s` after a
+//!   refinement), where δ bounds the candidate's error in reading the field there: the
+//!   error of evaluating the Program in f32 under the WGSL accuracy rules (propagated
+//!   instruction by instruction by [`Bounded<WgslF32>`](sdf_dsl::eval::Bounded), fused
+//!   multiply-adds and flushed
 //!   subnormals included), plus the field's change over the rounding of the point (`|∇f|`
 //!   times a few ULPs of `|p|`, and of `t` for the ray direction's own rounding). The sum
 //!   of the steps' roundings, `steps · ulp(t)`, is added to the bound.

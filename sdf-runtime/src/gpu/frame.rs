@@ -407,13 +407,12 @@ pub(super) fn encode_pass(
         let [x, y] = groups(prepass::tiles(w, h));
         pass.dispatch_workgroups(x, y, 1);
     }
-    let b = band;
-    let [x, y] = groups(target.bands[b].size);
+    let [x, y] = groups(target.bands[band].size);
     pass.set_pipeline(&frame.passes.main);
-    pass.set_bind_group(0, &target.groups[pixels_slot(b)], &[]);
+    pass.set_bind_group(0, &target.groups[pixels_slot(band)], &[]);
     pass.dispatch_workgroups(x, y, 1);
     if frame.depth() {
-        pass.set_bind_group(0, &target.groups[depth_slot(b)], &[]);
+        pass.set_bind_group(0, &target.groups[depth_slot(band)], &[]);
         pass.dispatch_workgroups(x, y, 1);
     }
 }
