@@ -647,3 +647,58 @@ fn pruned_error_bounds_cover_f32_and_are_no_wider_than_unpruned() {
         );
     }
 }
+
+/// The premise of pruning on the GPU: a member's bound stays below what any f32 evaluation
+/// WGSL allows can read (`Bounded<WgslF32>`: the value less its worst-case error). The
+/// members are every primitive and operation, copied near the origin and 60 units out, so
+/// that `sin` and `cos` (twist, bend, rotations by parameters, displacement) meet the point
+/// magnitudes where their 2^-11 of allowed error outgrows the rounding margin alone.
+#[test]
+fn member_bounds_hold_under_the_error_wgsl_allows() {
+    use sdf_dsl::eval::{Bounded, WgslF32};
+    let mut rng = sdf_tests::rng::Rng::new(11);
+    let (mut tested, mut trig_tested) = (0, 0);
+    for case in catalogue::all() {
+        let scene = sdf_dsl::parse_scene(case.source).expect("parses");
+        let far = scene.shape.clone().translate(vec3(60.0, 5.0, -40.0));
+        let mut members = copies(&scene.shape);
+        members.extend(copies(&far));
+        let program = lower(&union_all(members)).expect("lowers");
+        let Some(group) = program.groups().first() else {
+            continue;
+        };
+        for member in &group.members {
+            let Some(aabb) = member.bound.aabb() else {
+                continue;
+            };
+            let tape = sdf_dsl::eval::Tape::distance(&member.program);
+            let mut wgsl = tape.evaluator::<Bounded<WgslF32>>();
+            let centre = (aabb.min + aabb.max) * 0.5;
+            for _ in 0..40 {
+                let reach = rng.range(1.0, 80.0);
+                let q = (centre + rng.direction() * reach).as_vec3();
+                let lower = member.bound.lower(q.as_dvec3());
+                let (v, e) = wgsl.bounded(q);
+                if !e.is_finite() {
+                    continue;
+                }
+                assert!(
+                    lower <= v - e,
+                    "{}: at {q} the bound {lower} is above the lowest WGSL reading {} ({v} less \
+                     {e:e})",
+                    case.name,
+                    v - e
+                );
+                tested += 1;
+                if member.bound.margin() > sdf_dsl::program::group::MARGIN {
+                    trig_tested += 1;
+                }
+            }
+        }
+    }
+    assert!(tested > 5_000, "{tested} readings tested");
+    assert!(
+        trig_tested > 500,
+        "{trig_tested} readings of members with sin or cos"
+    );
+}

@@ -9,12 +9,12 @@
 //! where `sdf_grad` is asked for) that walks its tree of bounds from the table, nearest first for a union and in source order for
 //! a smooth union, as `sdf_dsl::program::group` describes, and calls each member's form. The
 //! table is one `array<f32>`: for each group its nodes (ten numbers each: the box's corners,
-//! the growth, whether exact, the children or the leaf's members), the members of its leaves,
+//! the growth, the margin signed by whether exact, the children or the leaf's members), the members of its leaves,
 //! each member's form and table offset, the members' constants, and its unbounded members.
 //! Whole numbers are stored exactly as f32 (below 2^24).
 //!
 //! The bound tests run in f32 here and in f64 on the CPU: both are lower bounds, with
-//! [`MARGIN`] far above either's rounding, so the pictures are the same; which nodes a test
+//! margins (`Bound::margin`) far above either's rounding, so the pictures are the same; which nodes a test
 //! skips, and so the count of primitive evaluations, may differ where a bound is within
 //! rounding of the running value (5 of 148,748 on a 100-primitive grid). Where the options ask
 //! for counting, each bound test adds 1 and each member its primitives to the private
@@ -23,7 +23,7 @@
 use std::fmt::Write;
 
 use rustc_hash::FxHashMap as HashMap;
-use sdf_dsl::program::group::{Bound, Combine, MARGIN, NodeKind, SMOOTH_SLACK};
+use sdf_dsl::program::group::{Bound, Combine, NodeKind, SMOOTH_SLACK};
 use sdf_dsl::program::{Id, Inst, Program, Ty};
 
 use super::chunk::lets;
@@ -457,7 +457,9 @@ fn push_node(data: &mut Vec<f32>, bound: &Bound, kind: NodeKind) {
                 node[3 + i] = up(b.max[i]);
             }
             node[6] = down(bound.growth());
-            node[7] = bound.exact() as u32 as f32;
+            // The margin, negative where the field is not exact.
+            let margin = up(bound.margin());
+            node[7] = if bound.exact() { margin } else { -margin };
         }
         _ => node[6] = -1.0,
     }
@@ -471,7 +473,6 @@ fn push_node(data: &mut Vec<f32>, bound: &Bound, kind: NodeKind) {
 /// `{p}group_lower(n, q)`: the lower bound of node `n` (its table offset) at `q`, as
 /// `Bound::lower` computes it.
 fn write_lower(out: &mut String, p: &str, t: &str, counter: Option<&str>) {
-    let margin = literal(MARGIN as f32);
     let count = counting(counter.map(|c| (c, 1)));
     writeln!(
         out,
@@ -484,15 +485,16 @@ fn write_lower(out: &mut String, p: &str, t: &str, counter: Option<&str>) {
     let hi = vec3<f32>({t}(n + 3u), {t}(n + 4u), {t}(n + 5u));
     let beyond = max(lo - q, q - hi);
     let outside = length(max(beyond, vec3<f32>(0.0)));
+    let margin = {t}(n + 7u);
     var real = growth * outside;
     if outside <= 0.0 {{
-        if {t}(n + 7u) < 0.5 {{
+        if margin < 0.0 {{
             return -{HUGE};
         }}
         real = max(beyond.x, max(beyond.y, beyond.z));
     }}
     let m = max(max(abs(q), abs(lo)), abs(hi));
-    return real - {margin} * (1.0 + max(m.x, max(m.y, m.z)));
+    return real - abs(margin) * (1.0 + max(m.x, max(m.y, m.z)));
 }}
 "
     )

@@ -16,7 +16,8 @@
 //!   f32 link leaves it unchanged as the f64 link does.
 //!
 //! Both rest on what pruned f32 rests on: an f32 evaluation of a member reads no lower than
-//! its bound (the group module's [`MARGIN`](crate::program::group::MARGIN)).
+//! its bound (the group module's [`MARGIN`](crate::program::group::MARGIN) and
+//! [`TRIG_MARGIN`](crate::program::group::TRIG_MARGIN)).
 
 use glam::DVec3;
 

@@ -17,7 +17,8 @@
 //! such as the ellipsoid's can read far below its box distance. A node's bound is that of the
 //! hull of its members' boxes with their least growth, exact only if all are. From the real
 //! bound, [`MARGIN`] of the magnitudes involved is taken off, for the rounding of the member's
-//! own evaluation.
+//! own evaluation, and [`TRIG_MARGIN`] more for each `sin` or `cos` the member computes, for
+//! the error WGSL allows them.
 //!
 //! - A union member (or node) is skipped where its lower bound exceeds the running minimum:
 //!   its value then exceeds it too, so neither the minimum nor the nearest member changes.
@@ -33,12 +34,21 @@
 use glam::DVec3;
 
 use super::analysis::{Aabb, Exactness, ShapeInfo};
-use super::{Id, Program};
+use super::{Id, Inst, Program, Unary};
 
 /// The fraction of the magnitudes at a bound test (the point's, the box's, and 1) taken off a
 /// lower bound for the rounding of a member's f32 evaluation: 2^-12, thousands of times the
 /// error of the few dozen f32 operations a member performs.
 pub const MARGIN: f64 = 1.0 / 4096.0;
+
+/// What a lower bound gives up, as a fraction of the same magnitudes, for each `sin` or `cos` a
+/// member computes at run time (a twist, a bend, a rotation by a parameter, a displacement):
+/// WGSL allows those an absolute error of 2^-11, and a rotation by a sine and cosine that far
+/// off moves a point of magnitude m by up to 2^-10.5 m, 2^-12 more than [`MARGIN`] covers. So
+/// each one takes 2^-10 off, twice the sine's own error: the field's value moves no more than
+/// twice as far as its point (or its amplitude) does. The CPU's `sin` is far closer; this is
+/// for the GPU, where pruned and unpruned pictures must agree too.
+pub const TRIG_MARGIN: f64 = 1.0 / 1024.0;
 
 /// What a smooth-union skip test asks beyond `k`, relative to `k`: enough that the f32
 /// difference, divided by `k` as the Program rounds it, reaches 1 for sure.
@@ -62,14 +72,22 @@ pub struct Bound {
     aabb: Option<Aabb>,
     growth: f64,
     exact: bool,
+    margin: f64,
 }
 
 impl Bound {
-    pub(crate) fn of(info: &ShapeInfo) -> Bound {
+    /// The bound of a field `info` describes, computed by `program`.
+    pub(crate) fn of(info: &ShapeInfo, program: &Program) -> Bound {
+        let trig = program
+            .insts
+            .iter()
+            .filter(|i| matches!(i, Inst::Unary(Unary::Sin | Unary::Cos, _)))
+            .count();
         Bound {
             aabb: info.aabb.filter(|b| !b.is_empty() && info.growth > 0.0),
             growth: info.growth,
             exact: info.exactness == Exactness::Exact,
+            margin: MARGIN + TRIG_MARGIN * trig as f64,
         }
     }
 
@@ -78,6 +96,7 @@ impl Bound {
             aabb: a.aabb.zip(b.aabb).map(|(x, y)| x.hull(y)),
             growth: a.growth.min(b.growth),
             exact: a.exact && b.exact,
+            margin: a.margin.max(b.margin),
         }
     }
 
@@ -97,6 +116,12 @@ impl Bound {
         self.exact
     }
 
+    /// The fraction of the magnitudes at a test taken off the real bound: [`MARGIN`], and
+    /// [`TRIG_MARGIN`] for each `sin` or `cos` of the member (the most of any member of a node).
+    pub fn margin(&self) -> f64 {
+        self.margin
+    }
+
     /// A lower bound of the field as f32 or f64 arithmetic evaluates it at `q`, or minus
     /// infinity (the module comment derives it).
     pub fn lower(&self, q: DVec3) -> f64 {
@@ -113,7 +138,7 @@ impl Bound {
             return f64::NEG_INFINITY;
         };
         let magnitude = q.abs().max(b.min.abs()).max(b.max.abs()).max_element();
-        real - MARGIN * (1.0 + magnitude)
+        real - self.margin * (1.0 + magnitude)
     }
 }
 

@@ -187,8 +187,8 @@ impl<'p> Cutter<'p> {
             groups: Vec::new(),
         };
         Member {
+            bound: Bound::of(&m.info, &program),
             program,
-            bound: Bound::of(&m.info),
             primitives: m.info.primitives,
         }
     }
