@@ -9,13 +9,14 @@
 //! where `sdf_grad` is asked for) that walks its tree of bounds from the table, nearest first for a union and in source order for
 //! a smooth union, as `sdf_dsl::program::group` describes, and calls each member's form. The
 //! table is one `array<f32>`: for each group its nodes (ten numbers each: the box's corners,
-//! the growth, the margin signed by whether exact, the children or the leaf's members), the members of its leaves,
-//! each member's form and table offset, the members' constants, and its unbounded members.
+//! the growth, the margin, negative where the field is not exact, the children or the leaf's
+//! members), the members of its leaves, each member's form and table offset, the members'
+//! constants, and its unbounded members.
 //! Whole numbers are stored exactly as f32 (below 2^24).
 //!
-//! The bound tests run in f32 here and in f64 on the CPU: both are lower bounds, with
-//! margins (`Bound::margin`) far above either's rounding, so the pictures are the same; which nodes a test
-//! skips, and so the count of primitive evaluations, may differ where a bound is within
+//! The bound tests run in f32 here and in f64 on the CPU: both are lower bounds, with margins
+//! (`Bound::margin`) far above either's rounding, so the pictures are the same; which nodes a
+//! test skips, and so the count of primitive evaluations, may differ where a bound is within
 //! rounding of the running value (5 of 148,748 on a 100-primitive grid). Where the options ask
 //! for counting, each bound test adds 1 and each member its primitives to the private
 //! counter, as the CPU's pruned evaluator counts.

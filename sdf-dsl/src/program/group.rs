@@ -44,9 +44,9 @@ pub const MARGIN: f64 = 1.0 / 4096.0;
 /// What a lower bound gives up, as a fraction of the same magnitudes, for each `sin` or `cos` a
 /// member computes at run time (a twist, a bend, a rotation by a parameter, a displacement):
 /// WGSL allows those an absolute error of 2^-11, and a rotation by a sine and cosine that far
-/// off moves a point of magnitude m by up to 2^-10.5 m, 2^-12 more than [`MARGIN`] covers. So
-/// each one takes 2^-10 off, twice the sine's own error: the field's value moves no more than
-/// twice as far as its point (or its amplitude) does. The CPU's `sin` is far closer; this is
+/// off moves a point of magnitude m by up to 2^-10.5 m, almost three times the 2^-12 m that
+/// [`MARGIN`] covers. So each one takes 2^-10 off, twice the sine's own error, on the premise
+/// that the field's value moves no more than twice as far as its point (or its amplitude). The CPU's `sin` is far closer; this is
 /// for the GPU, where pruned and unpruned pictures must agree too.
 pub const TRIG_MARGIN: f64 = 1.0 / 1024.0;
 
