@@ -34,10 +34,10 @@
 //!   refinement), where δ bounds the candidate's error in reading the field there: the
 //!   error of evaluating the Program in f32 under the WGSL accuracy rules (propagated
 //!   instruction by instruction by [`Bounded<WgslF32>`](sdf_dsl::eval::Bounded), fused
-//!   multiply-adds and flushed
-//!   subnormals included), plus the field's change over the rounding of the point (`|∇f|`
-//!   times a few ULPs of `|p|`, and of `t` for the ray direction's own rounding). The sum
-//!   of the steps' roundings, `steps · ulp(t)`, is added to the bound.
+//!   multiply-adds and flushed subnormals included), plus the field's change over the
+//!   rounding of the point (`|∇f|` times a few ULPs of `|p|`, and of `t` for the ray
+//!   direction's own rounding). The sum of the steps' roundings, `steps · ulp(t)`, is added
+//!   to the bound.
 //! - **Steps** may differ by one (the last comparison with ε may fall either way); more is
 //!   explained only as above.
 //! - **Normals** of shaded hits are compared with the same formula evaluated in f64 at the
