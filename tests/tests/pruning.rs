@@ -192,10 +192,10 @@ fn unpruned_renders_count_every_primitive_at_every_evaluation() {
 }
 
 /// At least 30 times fewer primitive evaluations than unpruned on the 10,000-primitive grid
-/// at 64 x 48 (it measured 292x), and 4 times on a molecule of 1,000 atoms blended by a chain
-/// of smooth unions (it measured 4.1x; the goal of 10x is not met: a smooth union's left fold
-/// must evaluate, in source order, every atom within `k` of the running value, and the box
-/// bounds are loose on spheres). The grid's normals by the gradient prune as well.
+/// at 64 x 48 (it measured 292x), and 6 times on a molecule of 1,000 atoms blended by a chain
+/// of smooth unions (it measured 6.9x with the shell walk's restarts, 4.1x without; the goal
+/// of 10x is not met: docs/BENCHMARKS.md says why). The grid's normals by the gradient prune
+/// as well.
 #[test]
 fn pruning_evaluates_thirty_times_fewer_primitives_on_a_big_grid() {
     let gradient = Lighting {
@@ -212,7 +212,7 @@ fn pruning_evaluates_thirty_times_fewer_primitives_on_a_big_grid() {
         (
             "molecule",
             scenes::molecule(1_000, 3),
-            4.0,
+            6.0,
             &[Lighting::default()][..],
         ),
     ] {
@@ -701,4 +701,60 @@ fn member_bounds_hold_under_the_error_wgsl_allows() {
         trig_tested > 500,
         "{trig_tested} readings of members with sin or cos"
     );
+}
+
+/// An f32 chain of smooth unions lies within half of `Bound::chain_drift` of the f64 fold of
+/// its members' own f32 values (the other half is for a shell walk's own f32 bound), on two
+/// 1,000-atom molecules and a chain of 1,000 near-coincident spheres, where every link
+/// blends, at points near them and up to 40 units out.
+#[test]
+fn an_f32_chain_of_smooth_unions_drifts_less_than_its_allowance() {
+    use sdf_dsl::eval::Wanted;
+    use sdf_dsl::program::group::Combine;
+    let coincident = smooth_union_all(
+        0.3,
+        (0..1_000).map(|i| sphere(0.4).translate(vec3(0.0, 0.0, i as f32 * 1e-3))),
+    );
+    let shapes = [
+        ("molecule 3", scenes::molecule(1_000, 3).shape),
+        ("molecule 5", scenes::molecule(1_000, 5).shape),
+        ("coincident", coincident),
+    ];
+    let mut rng = sdf_tests::rng::Rng::new(17);
+    for (name, shape) in shapes {
+        let program = lower(&shape).expect("lowers");
+        let group = &program.groups()[0];
+        let Combine::SmoothUnion { k, .. } = group.combine else {
+            panic!("{name}: a smooth union");
+        };
+        let k = k as f64;
+        let chain = Tape::unpruned(&program, Wanted::Distance);
+        let members: Vec<Tape> = group
+            .members
+            .iter()
+            .map(|m| Tape::unpruned(&m.program, Wanted::Distance))
+            .collect();
+        let root = group.nodes[0].bound;
+        let centre = root.aabb().map(|b| (b.min + b.max) * 0.5).expect("a box");
+        let mut worst = 0.0f64;
+        for i in 0..60 {
+            let q = (centre + rng.direction() * (i as f64 * 40.0 / 60.0)).as_vec3();
+            let f32_chain = chain.evaluator::<f32>().distance(q) as f64;
+            let fold = members
+                .iter()
+                .map(|t| t.evaluator::<f32>().distance(q) as f64)
+                .reduce(|a, b| {
+                    let h = (k - (a - b).abs()).max(0.0) / k;
+                    a.min(b) - h * h * k * 0.25
+                })
+                .expect("members");
+            let allowed = root.chain_drift(q.as_dvec3(), group.members.len(), k) / 2.0;
+            worst = worst.max((f32_chain - fold).abs() / allowed);
+        }
+        eprintln!("{name}: the drift reaches {worst:.4} of its allowance");
+        assert!(
+            worst <= 1.0,
+            "{name}: the drift is {worst} of its allowance"
+        );
+    }
 }

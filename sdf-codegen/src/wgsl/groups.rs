@@ -7,7 +7,8 @@
 //! occur. Each group is a function `{p}sdf_gN(p, q)` (and `_d` for the distance alone, and
 //! `_g` for the gradient with the distance, of forms and links printed with their gradients,
 //! where `sdf_grad` is asked for) that walks its tree of bounds from the table, nearest first for a union and in source order for
-//! a smooth union, as `sdf_dsl::program::group` describes, and calls each member's form. The
+//! a smooth union (by the shell walk where its members allow restarts), as
+//! `sdf_dsl::program::group` describes, and calls each member's form. The
 //! table is one `array<f32>`: for each group its nodes (ten numbers each: the box's corners,
 //! the growth, the margin, negative where the field is not exact, the children or the leaf's
 //! members), the members of its leaves, each member's form and table offset, the members'
@@ -24,7 +25,7 @@
 use std::fmt::Write;
 
 use rustc_hash::FxHashMap as HashMap;
-use sdf_dsl::program::group::{Bound, Combine, NodeKind, SMOOTH_SLACK};
+use sdf_dsl::program::group::{Bound, Combine, NodeKind, SHELL_WIDTH, SMOOTH_SLACK};
 use sdf_dsl::program::{Id, Inst, Program, Ty};
 
 use super::chunk::lets;
@@ -162,8 +163,9 @@ pub(crate) fn print(
             Combine::Union => write_union(&mut out, &name, &variants, p, &layout),
             Combine::SmoothUnion { k, link } => {
                 write_link(&mut out, &name, &sample, link, gradient);
-                let skip = (*k as f64 * (1.0 + SMOOTH_SLACK)) as f32;
-                write_smooth(&mut out, &name, &variants, p, &layout, skip.next_up());
+                let root = group.nodes.first().map(|n| &n.bound);
+                let smooth = Smooth::new(*k, root, group.members.len());
+                write_smooth(&mut out, &name, &variants, p, &layout, &smooth);
             }
         }
         calls.push(Some(GroupCall {
@@ -684,49 +686,177 @@ fn write_link(out: &mut String, name: &str, sample: &str, link: &Program, gradie
     }
 }
 
-/// The smooth union's fold in source order, skipping runs of members that leave it unchanged.
-fn write_smooth(out: &mut String, name: &str, variants: &Variants, p: &str, l: &Layout, skip: f32) {
+/// What a smooth union's walk needs beyond its layout: the radius, the skip test's threshold
+/// (`k` and the slack, rounded up), and the restarts' terms where its members allow them.
+struct Smooth {
+    k: f32,
+    skip: f32,
+    restarts: Option<Restarts>,
+}
+
+/// The terms of the shell walk's restart test (`Bound::chain_drift`, rounded up).
+struct Restarts {
+    /// The links over 2^21.
+    drift: f32,
+    two_k: f32,
+    /// The largest magnitude of the root box's corners.
+    magnitude: f32,
+    /// How far past the descent's bound the first shell and the second start.
+    shell: f32,
+    wider: f32,
+}
+
+impl Smooth {
+    fn new(k: f32, root: Option<&Bound>, links: usize) -> Smooth {
+        let restarts = root.and_then(Bound::restarts).map(|b| Restarts {
+            drift: up(links as f64 / f64::from(1u32 << 21)),
+            two_k: up(2.0 * k as f64),
+            magnitude: up(b.min.abs().max(b.max.abs()).max_element()),
+            shell: up(SHELL_WIDTH * k as f64),
+            wider: up(2.0 * SHELL_WIDTH * k as f64),
+        });
+        Smooth {
+            k,
+            skip: ((k as f64 * (1.0 + SMOOTH_SLACK)) as f32).next_up(),
+            restarts,
+        }
+    }
+}
+
+/// `{name}_shell(q)`: where the shell walk's shells start, the bound of the leaf that one
+/// descent to the least bound reaches (the CPU's `shell`).
+fn write_shell(out: &mut String, name: &str, p: &str, l: &Layout) {
     let t = l.table;
-    let skip = literal(skip);
+    writeln!(
+        out,
+        "fn {name}_shell(q: vec3<f32>) -> f32 {{
+    var n = {nodes}u;
+    var bound = {p}group_lower(n, q);
+    loop {{
+        if {t}(n + 9u) < 0.0 {{
+            break;
+        }}
+        let a = {nodes}u + {NODE}u * u32({t}(n + 8u));
+        let c = {nodes}u + {NODE}u * u32({t}(n + 9u));
+        let la = {p}group_lower(a, q);
+        let lc = {p}group_lower(c, q);
+        if la <= lc {{
+            n = a;
+            bound = la;
+        }} else {{
+            n = c;
+            bound = lc;
+        }}
+    }}
+    return bound;
+}}
+",
+        nodes = l.nodes,
+    )
+    .unwrap();
+}
+
+/// The smooth union's fold in source order, skipping runs of members that leave it unchanged;
+/// where its members allow restarts, the CPU's shell walk: nodes whose bound reaches the
+/// shell are folded into a lower bound `lo` of the running value until a member lies far
+/// enough below it, and the walk starts again with a wider shell, then none, if none does.
+fn write_smooth(
+    out: &mut String,
+    name: &str,
+    variants: &Variants,
+    p: &str,
+    l: &Layout,
+    s: &Smooth,
+) {
+    let t = l.table;
+    let (skip, k) = (literal(s.skip), literal(s.k));
+    // The first shell's threshold, the second's, and the restart test's margin.
+    let (near, first, second, restart_from) = match &s.restarts {
+        Some(r) => {
+            write_shell(out, name, p, l);
+            (
+                format!("    let near = {name}_shell(q);\n"),
+                format!("near + {}", literal(r.shell)),
+                format!("near + {}", literal(r.wider)),
+                format!(
+                    "{skip} + {} * ({} + max(max(max(abs(q.x), abs(q.y)), abs(q.z)), {}))",
+                    literal(r.drift),
+                    literal(r.two_k),
+                    literal(r.magnitude)
+                ),
+            )
+        }
+        None => (String::new(), HUGE.into(), HUGE.into(), HUGE.into()),
+    };
     for v in &variants.0 {
         let (suffix, ty) = (v.suffix, &v.ty);
-        let (acc_d, init) = ((v.distance)("acc"), (v.of)(ty, "0.0"));
+        let (acc_d, s_d, init) = ((v.distance)("acc"), (v.distance)("s"), (v.of)(ty, "0.0"));
         let link = format!("{name}_link{suffix}(acc, s)");
         writeln!(
             out,
             "fn {name}{suffix}(p: vec3<f32>, q: vec3<f32>) -> {ty} {{
     var acc = {init};
-    var have = false;
+    // 0: nothing folded; 1: only the lower bound `lo` of the value known; 2: `acc` known.
+    var state = 0u;
+{near}    var threshold = {first};
+    var walks = 0u;
+    let restart_from = {restart_from};
     var stack: array<u32, {stack}>;
-    stack[0] = 0u;
-    var top = 1u;
     loop {{
-        if top == 0u {{
+        var lo = 0.0;
+        var least = {HUGE};
+        stack[0] = 0u;
+        var top = 1u;
+        loop {{
+            if top == 0u {{
+                break;
+            }}
+            top -= 1u;
+            let n = {nodes}u + {NODE}u * stack[top];
+            var bound = -{HUGE};
+            if state != 0u || threshold < {HUGE} {{
+                bound = {p}group_lower(n, q);
+            }}
+            if state == 2u && bound - {acc_d} >= {skip} {{
+                continue;
+            }}
+            if state == 1u && bound - lo >= {skip} {{
+                continue;
+            }}
+            if state != 2u && bound >= threshold {{
+                least = min(least, bound);
+                lo = least - {k};
+                state = 1u;
+                continue;
+            }}
+            let a = {t}(n + 8u);
+            let c = {t}(n + 9u);
+            if c < 0.0 {{
+                let first = {order}u + u32(a);
+                for (var i = 0u; i < u32(-c); i++) {{
+                    let s = {name}_member{suffix}(p, u32({t}(first + i)));
+                    if state == 2u {{
+                        acc = {link};
+                    }} else if state == 0u || {s_d} <= lo - restart_from {{
+                        acc = s;
+                        state = 2u;
+                    }} else {{
+                        least = min(least, {s_d});
+                        lo = max({name}_link_d(lo, {s_d}), least - {k});
+                    }}
+                }}
+            }} else {{
+                stack[top] = u32(c);
+                stack[top + 1u] = u32(a);
+                top += 2u;
+            }}
+        }}
+        if state == 2u {{
             break;
         }}
-        top -= 1u;
-        let n = {nodes}u + {NODE}u * stack[top];
-        if have && {p}group_lower(n, q) - {acc_d} >= {skip} {{
-            continue;
-        }}
-        let a = {t}(n + 8u);
-        let c = {t}(n + 9u);
-        if c < 0.0 {{
-            let first = {order}u + u32(a);
-            for (var i = 0u; i < u32(-c); i++) {{
-                let s = {name}_member{suffix}(p, u32({t}(first + i)));
-                if have {{
-                    acc = {link};
-                }} else {{
-                    acc = s;
-                    have = true;
-                }}
-            }}
-        }} else {{
-            stack[top] = u32(c);
-            stack[top + 1u] = u32(a);
-            top += 2u;
-        }}
+        state = 0u;
+        walks += 1u;
+        threshold = select({HUGE}, {second}, walks == 1u);
     }}
     return acc;
 }}

@@ -22,7 +22,7 @@
 use glam::DVec3;
 
 use super::{Lane, Lanes, Tape, Value, Wanted, apply};
-use crate::program::group::{Combine, Group, Node, NodeKind, Outside, SMOOTH_SLACK};
+use crate::program::group::{Combine, Group, Node, NodeKind, Outside, SHELL_WIDTH, SMOOTH_SLACK};
 use crate::program::{Id, Program};
 
 /// What a pruned evaluation of a Tape runs: its instructions outside the groups, in order,
@@ -211,11 +211,11 @@ impl GroupTape {
             *count += 1;
             self.nodes[n as usize].bound.lower(at)
         };
-        let mut stack = std::mem::take(&mut scratch.stack);
-        stack.clear();
         let result = match &self.smooth {
             None => {
                 // The nearest member, the earlier on ties, nearer subtrees first.
+                let mut stack = std::mem::take(&mut scratch.stack);
+                stack.clear();
                 let mut best: Option<Nearest<T>> = None;
                 for &m in &self.unbounded {
                     let (d, c) = self.member(m, point, params, scratch, count);
@@ -245,40 +245,119 @@ impl GroupTape {
                         }
                     }
                 }
+                scratch.stack = stack;
                 best.map(|b| (b.distance, b.color))
             }
             Some((k, link)) => {
-                // The fold in source order, skipping whole runs of members that leave it
-                // unchanged.
-                let skip_from = k * (1.0 + SMOOTH_SLACK);
-                let mut acc: Option<(Lanes<T>, Lanes<T>)> = None;
-                stack.push((0, 0.0));
-                while let Some((n, _)) = stack.pop() {
-                    if let Some((d, _)) = acc
-                        && lower(n, count) - d[0].value() - d[0].error() >= skip_from
-                    {
-                        continue;
-                    }
-                    match self.nodes[n as usize].kind {
-                        NodeKind::Leaf { first, len } => {
-                            for &m in self.leaf(first, len) {
-                                let (d, c) = self.member(m, point, params, scratch, count);
-                                acc = Some(match acc {
-                                    None => (d, c),
-                                    Some((ad, ac)) => {
-                                        Self::link(link, ad, ac, d, c, point, scratch)
-                                    }
-                                });
-                            }
-                        }
-                        NodeKind::Inner(a, b) => stack.extend([(b, 0.0), (a, 0.0)]),
-                    }
-                }
-                acc
+                // A walk without a restart knows only a bound of its value: walk again with
+                // a shell twice as wide, then opening every node the value does not rule out.
+                let shell = self.shell(at, count);
+                let thresholds = shell
+                    .into_iter()
+                    .flat_map(|near| [1.0, 2.0].map(|w| near + w * SHELL_WIDTH * k))
+                    .chain([f64::INFINITY]);
+                thresholds.into_iter().find_map(|threshold| {
+                    self.fold(at, *k, link, threshold, point, params, scratch, count)
+                })
             }
         };
-        scratch.stack = stack;
         result.expect("a group has members")
+    }
+
+    /// Where a smooth union's shell walk at `at` starts to fold nodes into a bound instead of
+    /// opening them (the group module's comment): past the bound of the leaf that one descent
+    /// to the least bound reaches, by [`SHELL_WIDTH`] times `k` and then twice that. `None`
+    /// where the group cannot restart (a member not exact, or without a box).
+    fn shell(&self, at: DVec3, count: &mut u64) -> Option<f64> {
+        self.nodes.first()?.bound.restarts()?;
+        let lower = |n: u32, count: &mut u64| {
+            *count += 1;
+            self.nodes[n as usize].bound.lower(at)
+        };
+        let (mut n, mut bound) = (0, lower(0, count));
+        while let NodeKind::Inner(a, b) = self.nodes[n as usize].kind {
+            let (la, lb) = (lower(a, count), lower(b, count));
+            (n, bound) = if la <= lb { (a, la) } else { (b, lb) };
+        }
+        Some(bound)
+    }
+
+    /// The smooth union's fold in source order at `at`, skipping runs of members that leave
+    /// it unchanged; nodes whose bound reaches `threshold` before the value is known are
+    /// folded into a lower bound of it, until a member certifies a restart. `None` if none
+    /// did (with an infinite threshold the value is always known).
+    #[allow(clippy::too_many_arguments)]
+    fn fold<T: Lane>(
+        &self,
+        at: DVec3,
+        k: f64,
+        link: &Tape,
+        threshold: f64,
+        point: &Lanes<T>,
+        params: &[T],
+        scratch: &mut Scratch<T>,
+        count: &mut u64,
+    ) -> Option<(Lanes<T>, Lanes<T>)> {
+        let skip_from = k * (1.0 + SMOOTH_SLACK);
+        let restart_from = skip_from + self.nodes[0].bound.chain_drift(at, self.members.len(), k);
+        let mut running = Running::<T>::Unknown;
+        // The least lower bound of any member so far: the fold is at least that less `k`.
+        let mut least = f64::INFINITY;
+        let mut stack = std::mem::take(&mut scratch.stack);
+        stack.clear();
+        stack.push((0, 0.0));
+        while let Some((n, _)) = stack.pop() {
+            let node = &self.nodes[n as usize];
+            let bound = match running {
+                Running::Unknown if threshold == f64::INFINITY => f64::NEG_INFINITY,
+                _ => {
+                    *count += 1;
+                    node.bound.lower(at)
+                }
+            };
+            match running {
+                Running::Exact((d, _)) if bound - d[0].value() - d[0].error() >= skip_from => {
+                    continue;
+                }
+                Running::Below(lo) if bound - lo >= skip_from => continue,
+                Running::Unknown | Running::Below(_) if bound >= threshold => {
+                    // The fold so far is at least `least - k`, and that is all it is known
+                    // to be (`lo` itself is at most `least`).
+                    least = least.min(bound);
+                    running = Running::Below(least - k);
+                    continue;
+                }
+                _ => {}
+            }
+            match node.kind {
+                NodeKind::Leaf { first, len } => {
+                    for &m in self.leaf(first, len) {
+                        let (d, c) = self.member(m, point, params, scratch, count);
+                        running = match running {
+                            Running::Unknown => Running::Exact((d, c)),
+                            Running::Exact((ad, ac)) => {
+                                Running::Exact(Self::link(link, ad, ac, d, c, point, scratch))
+                            }
+                            Running::Below(lo) => {
+                                let (v, e) = (d[0].value(), d[0].error());
+                                if v + e <= lo - restart_from {
+                                    Running::Exact((d, c))
+                                } else {
+                                    least = least.min(v - e);
+                                    Running::Below(smooth_min(lo, v - e, k).max(least - k))
+                                }
+                            }
+                        };
+                    }
+                }
+                NodeKind::Inner(a, b) => stack.extend([(b, 0.0), (a, 0.0)]),
+            }
+        }
+        scratch.stack = stack;
+        match running {
+            Running::Exact(result) => Some(result),
+            _ => None,
+        }
     }
 
     fn leaf(&self, first: u32, len: u32) -> &[u32] {
@@ -312,6 +391,24 @@ impl GroupTape {
         let inputs = [ad[0], d[0], ac[0], ac[1], ac[2], c[0], c[1], c[2]];
         outputs(link, point, &inputs, scratch)
     }
+}
+
+/// What a smooth union's walk knows of its running value.
+#[derive(Clone, Copy)]
+enum Running<T: Lane> {
+    /// No member folded yet.
+    Unknown,
+    /// Members folded, but only a lower bound of their value known.
+    Below(f64),
+    /// The value and colour, as the chain computes them.
+    Exact((Lanes<T>, Lanes<T>)),
+}
+
+/// The quadratic smooth minimum of radius `k` in f64, as the link computes it: monotone in
+/// both operands, so of lower bounds it is a lower bound.
+fn smooth_min(a: f64, b: f64, k: f64) -> f64 {
+    let h = (k - (a - b).abs()).max(0.0) / k;
+    a.min(b) - h * h * k * 0.25
 }
 
 /// The nearest member so far.
@@ -377,6 +474,119 @@ mod tests {
             Bounded::new(0.0, 0.0),
             Bounded::new(0.0, 0.0),
         ]
+    }
+
+    /// A shell walk, at any threshold, either certifies a restart and returns the chain's
+    /// distance and colour bit for bit, or returns nothing. Its chains are built to trap an
+    /// unsound bound: clusters of near-coincident spheres, whose fold dips up to `k` below
+    /// each of them, with nearer clusters later in source order, so that a member lands in
+    /// every band just below the bound of what came before.
+    #[test]
+    fn a_shell_walk_restarts_only_where_the_chain_forgets_what_came_before() {
+        use crate::prelude::*;
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let k = 0.3;
+        let (mut folds, mut restarted) = (0, 0);
+        for _ in 0..40 {
+            // Spheres ever nearer the points below them, by steps of 0 (a near-coincident
+            // copy) to 1.5k.
+            let mut spheres = Vec::new();
+            let mut z = 2.0 + 4.0 * next();
+            for _ in 0..16 + (next() * 24.0) as usize {
+                z -= [0.0, 0.0, 0.1, 0.3, 0.7, 1.0, 1.5][(next() * 7.0) as usize] * k * next();
+                let c = [0.01 * next(), 0.01 * next(), z].map(|x| x as f32);
+                // Colours of every magnitude from 0.001 to 1, so that a blend which only
+                // approximates one of its colours shows.
+                let mut channel = || 0.001f64.powf(next()) as f32;
+                let colour = vec3(channel(), channel(), channel());
+                spheres.push(sphere(0.4).color(colour).translate(vec3(c[0], c[1], c[2])));
+            }
+            let program = lower(&smooth_union_all(k as f32, spheres)).expect("lowers");
+            let tape = Tape::new(&program, Wanted::DistanceAndColor);
+            let pruning = tape.pruning.as_ref().expect("a group");
+            let group = &pruning.groups[0];
+            let link = &group.smooth.as_ref().expect("a smooth union").1;
+            let mut scratch = Scratch::<f32>::new(Some(pruning));
+            for _ in 0..20 {
+                let at = DVec3::new(0.2 * next() - 0.1, 0.2 * next() - 0.1, -2.0 * next());
+                let point = at.as_vec3().to_array();
+                let mut fold = |threshold: f64| {
+                    let mut count = 0;
+                    let folded = group.fold(
+                        at,
+                        k,
+                        link,
+                        threshold,
+                        &point,
+                        &[],
+                        &mut scratch,
+                        &mut count,
+                    );
+                    (folded, count)
+                };
+                let (chain, all) = fold(f64::INFINITY);
+                let chain = chain.expect("an infinite threshold opens what it must");
+                for step in 0..120 {
+                    let (folded, count) = fold(step as f64 * 0.1 * k);
+                    folds += 1;
+                    let Some(folded) = folded else { continue };
+                    restarted += (count < all) as usize;
+                    let bits = |(d, c): ([f32; 3], [f32; 3])| (d[0].to_bits(), c.map(f32::to_bits));
+                    assert_eq!(bits(folded), bits(chain), "at {at}, threshold {step}");
+                }
+            }
+        }
+        // The walk does restart, and saves evaluations by it, often enough to be tested
+        // (1,851 of the 96,000).
+        assert!(
+            restarted * 100 > folds,
+            "{restarted} restarts of {folds} folds"
+        );
+    }
+
+    /// A link whose operands lie `k` and the slack apart returns the nearer one's distance
+    /// and colour exactly, whatever the other's: what a skip and a restart rest on. Colours of
+    /// every magnitude, where a blend that only approximates one colour would show.
+    #[test]
+    fn a_link_far_from_blending_returns_the_nearer_operand_exactly() {
+        use crate::prelude::*;
+        let k = 0.3f32;
+        let shape = smooth_union_all(
+            k,
+            (0..4).map(|i| sphere(0.5).translate(vec3(i as f32, 0.0, 0.0))),
+        );
+        let program = lower(&shape).expect("lowers");
+        let tape = Tape::new(&program, Wanted::DistanceAndColor);
+        let pruning = tape.pruning.as_ref().expect("a group");
+        let link = &pruning.groups[0].smooth.as_ref().expect("a smooth union").1;
+        let mut scratch = Scratch::<f32>::new(Some(pruning));
+        let mut seed = 7u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let apart = (k as f64 * (1.0 + SMOOTH_SLACK)) as f32;
+        for _ in 0..10_000 {
+            let mut channel = || 0.001f64.powf(next()) as f32;
+            let (ca, cb) = (
+                [channel(), channel(), channel()],
+                [channel(), channel(), channel()],
+            );
+            let near = (next() * 40.0 - 20.0) as f32;
+            let far = (near + apart * (1.0 + next() as f32)).next_up();
+            for (a, b, want) in [(far, near, (near, cb)), (near, far, (near, ca))] {
+                let (d, c) = GroupTape::link(link, [a; 3], ca, [b; 3], cb, &[0.0; 3], &mut scratch);
+                assert_eq!((d[0], c), want, "a {a}, b {b}, colours {ca:?} {cb:?}");
+            }
+        }
     }
 
     /// An evaluated member that loses by less than its error may still be the f32 minimum,

@@ -30,6 +30,20 @@
 //!   `h` comes out exactly 0 and the colour's blend weight exactly 0, so the link returns the
 //!   running distance and colour unchanged, bit for bit. The fold runs in source order (the
 //!   smooth minimum is not associative) and a node is skipped only when all its members are.
+//! - **Restarts: the shell walk.** The chain forgets everything before a member that lies
+//!   `k` (and the slack) below the running value: `h` and the blend weight come out exactly 0
+//!   and 1, and the link returns that member's distance and colour exactly (the blend is
+//!   `ca·(1 − m) + cb·m` so that it does). Where every member is exact and has a box, a walk
+//!   finds such a member without knowing the running value. The fold is at least `least − k`,
+//!   `least` the smallest of its operands so far (a link is at least its smaller operand less
+//!   `k/4`, and the deficit never passes `k`), and it is monotone in every operand. So until
+//!   it knows the value, the walk *folds* each node whose bound reaches a threshold into a
+//!   lower bound `lo = least − k` of it instead of opening it; an evaluated member `d` makes
+//!   `lo` the larger of `smin(lo, d)` and `least − k`, or, where `d` lies below `lo` by `k`,
+//!   the slack and [`Bound::chain_drift`] (the f32 chain's rounding), restarts the fold at `d`
+//!   exactly. From there the rule above applies. The threshold is the bound of the leaf one
+//!   descent to the least bound reaches, plus [`SHELL_WIDTH`] times `k`; a walk that finds no
+//!   restart runs again with twice that, then opening everything the rule above opens.
 
 use glam::DVec3;
 
@@ -53,6 +67,11 @@ pub const TRIG_MARGIN: f64 = 1.0 / 1024.0;
 /// What a smooth-union skip test asks beyond `k`, relative to `k`: enough that the f32
 /// difference, divided by `k` as the Program rounds it, reaches 1 for sure.
 pub const SMOOTH_SLACK: f64 = 1.0 / 65536.0;
+
+/// How far past the bound of the leaf that one descent to the least bound reaches a smooth
+/// union's shell walk folds nodes into a bound instead of opening them, in multiples of `k`
+/// (measured on the 1,000-atom molecule at 64 x 48: 5 and 7 do as well, 4 and 8 worse).
+pub const SHELL_WIDTH: f64 = 6.0;
 
 /// How a group's members combine.
 #[derive(Clone, Debug)]
@@ -120,6 +139,29 @@ impl Bound {
     /// [`TRIG_MARGIN`] for each `sin` or `cos` of the member (the most of any member of a node).
     pub fn margin(&self) -> f64 {
         self.margin
+    }
+
+    /// The box, where a smooth union of the members under this bound may restart its fold:
+    /// where every member is exact, so that its values are bounded by the box's extent.
+    pub fn restarts(&self) -> Option<Aabb> {
+        self.aabb.filter(|_| self.exact)
+    }
+
+    /// How far an f32 chain of `links` smooth minima of radius `k` of members under this bound
+    /// may drift at `q` from the exact fold of the same members' f32 values, twice over (once
+    /// for the chain, once for a walk's own f32 bound of it).
+    ///
+    /// Only a link that blends rounds (one whose operands lie within `k`, else it returns the
+    /// smaller exactly), by at most 2^-24 (6k + |r|) for its result r (its difference is below
+    /// k, its h off by a few ulps of 1, WGSL's division by 2.5); |r| is at most 2√3 m for
+    /// exact members within a box, m the largest magnitude of `q` and the box's corners. The
+    /// smooth minimum moves no more than the larger move of its operands, so the drifts add.
+    pub fn chain_drift(&self, q: DVec3, links: usize, k: f64) -> f64 {
+        let Some(b) = self.aabb else {
+            return f64::INFINITY;
+        };
+        let magnitude = q.abs().max(b.min.abs()).max(b.max.abs()).max_element();
+        links as f64 * (2.0 * k + magnitude) / f64::from(1u32 << 21)
     }
 
     /// A lower bound of the field as f32 or f64 arithmetic evaluates it at `q`, or minus

@@ -255,7 +255,7 @@ impl<'c> Lowerer<'c> {
                     SmoothUnion { .. } => {
                         info.aabb = hull_all(boxes());
                         info.aabb = info.offset_box(kv.hi / 4.0);
-                        let (dist, color) = smooth_min(k, a, b, c(0), c(1));
+                        let (dist, color) = smooth_min(cx, k, a, b, c(0), c(1));
                         if let Some(k) = k.as_const() {
                             let out = lowered(dist, color, info.clone());
                             self.groups.smooth_link(p.id, k, kids, &out);
@@ -265,12 +265,12 @@ impl<'c> Lowerer<'c> {
                     SmoothIntersect { .. } => {
                         info.aabb = intersect_all(boxes());
                         info.growth /= 2f64.sqrt();
-                        let (dist, color) = smooth_min(k, -a, -b, c(0), c(1));
+                        let (dist, color) = smooth_min(cx, k, -a, -b, c(0), c(1));
                         (-dist, color)
                     }
                     _ => {
                         (info.aabb, info.growth) = (infos[0].aabb, infos[0].growth);
-                        let (dist, color) = smooth_min(k, -a, b, c(0), c(1));
+                        let (dist, color) = smooth_min(cx, k, -a, b, c(0), c(1));
                         (-dist, color)
                     }
                 };
@@ -500,7 +500,7 @@ pub(super) fn smooth_link(k: f32) -> Program {
     let (a, b) = (input(0), input(1));
     let ca = cx.vec3(input(2), input(3), input(4));
     let cb = cx.vec3(input(5), input(6), input(7));
-    let (d, c) = smooth_min(cx.c(k), a, b, ca, cb);
+    let (d, c) = smooth_min(&cx, cx.c(k), a, b, ca, cb);
     let (distance, color) = (d.id, c.id);
     let builder = cx.builder.into_inner();
     Program {
@@ -516,11 +516,21 @@ pub(super) fn smooth_link(k: f32) -> Program {
     }
 }
 
-fn smooth_min<'c>(k: E<'c>, a: E<'c>, b: E<'c>, ca: E<'c>, cb: E<'c>) -> (E<'c>, E<'c>) {
+fn smooth_min<'c>(
+    cx: &'c Cx,
+    k: E<'c>,
+    a: E<'c>,
+    b: E<'c>,
+    ca: E<'c>,
+    cb: E<'c>,
+) -> (E<'c>, E<'c>) {
     let h = (k - (a - b).abs()).max(0.0) / k;
     let d = a.min(b) - h * h * k * 0.25;
     let m = (0.5 + 0.5 * (a - b) / k).clamp(0.0, 1.0);
-    (d, ca + (cb - ca) * m)
+    // A weight of exactly 0 or 1 gives one colour exactly, whatever the other (a pruned fold
+    // that skips a member, or restarts at one, is the chain bit for bit), and two colours
+    // the same give that colour.
+    (d, cx.select(m.lt(1.0), ca + (cb - ca) * m, cb))
 }
 
 /// `p` rotated by `-angle` around `axis` (Rodrigues' formula), i.e. where a shape rotated by
