@@ -495,24 +495,27 @@ fn a_counted_picture_sums_past_two_to_the_thirty_two() {
     assert_eq!(counted.costs.map(|c| c.primitive_evaluations), Some(want));
 }
 
-/// A CPU adapter's kernels prune only groups of thousands of members, where pruning's frame
-/// catches up with straight-line code there (`Gpu::kernel_program` has the measurements);
-/// `--no-prune` prunes none.
+/// A CPU adapter's kernels prune only unions of thousands of members and smooth unions of
+/// hundreds, where pruning's frame catches up with straight-line code there
+/// (`Gpu::kernel_program` has the measurements); `--no-prune` prunes none.
 #[test]
-fn lavapipe_prunes_only_groups_of_thousands() {
+fn lavapipe_prunes_only_big_groups() {
     let Some(gpu) = sdf_tests::conformance::gpu() else {
         return;
     };
     if !gpu.adapter().contains("llvmpipe") {
         return;
     }
-    let groups = |n: usize, prune: bool| {
-        let program = lower(&scenes::grid(n).shape).expect("lowers");
+    let groups = |scene: Scene, prune: bool| {
+        let program = lower(&scene.shape).expect("lowers");
         gpu.kernel_program(&program, prune).groups().len()
     };
-    assert_eq!(groups(1_000, true), 0);
-    assert_eq!(groups(5_000, true), 1);
-    assert_eq!(groups(5_000, false), 0);
+    assert_eq!(groups(scenes::grid(1_000), true), 0);
+    assert_eq!(groups(scenes::grid(5_000), true), 1);
+    assert_eq!(groups(scenes::grid(5_000), false), 0);
+    assert_eq!(groups(scenes::molecule(300, 3), true), 0);
+    assert_eq!(groups(scenes::molecule(600, 3), true), 1);
+    assert_eq!(groups(scenes::molecule(600, 3), false), 0);
 }
 
 /// The kernel carries each form of member once and the members as data: ten times the

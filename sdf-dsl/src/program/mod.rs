@@ -283,19 +283,14 @@ impl Program {
     }
     /// The Program with no groups: every evaluator evaluates all of it.
     pub fn without_groups(&self) -> Program {
-        self.with_groups_of_at_least(usize::MAX)
+        self.with_groups_where(|_| false)
     }
 
-    /// The Program keeping only the groups of at least `members` members (the others are
-    /// evaluated whole, as their chains spell out).
-    pub fn with_groups_of_at_least(&self, members: usize) -> Program {
+    /// The Program keeping only the groups `keep` accepts (the others are evaluated whole,
+    /// as their chains spell out).
+    pub fn with_groups_where(&self, keep: impl Fn(&Group) -> bool) -> Program {
         Program {
-            groups: self
-                .groups
-                .iter()
-                .filter(|g| g.members.len() >= members)
-                .cloned()
-                .collect(),
+            groups: self.groups.iter().filter(|g| keep(g)).cloned().collect(),
             ..self.clone()
         }
     }

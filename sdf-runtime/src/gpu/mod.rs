@@ -19,13 +19,38 @@ use sdf_codegen::UniformLayout;
 use sdf_dsl::Program;
 use wgpu::util::DeviceExt;
 
-/// The fewest members of a group that a CPU adapter's kernels prune: about where pruning's
-/// frame time meets the unpruned kernel's on lavapipe ([`Gpu::kernel_program`]).
-pub const CPU_ADAPTER_PRUNE_FROM: usize = 4096;
+/// The fewest members of a union that a CPU adapter's kernels prune, and of a smooth union:
+/// about where pruning's frame time meets the unpruned kernel's on lavapipe
+/// ([`Gpu::kernel_program`]).
+pub const CPU_ADAPTER_PRUNE_FROM: PruneFrom = PruneFrom {
+    union: 4096,
+    smooth_union: 512,
+};
 /// The fewest members of a group that a GPU's kernels prune: a guess, not yet measured on a
 /// GPU, that a walk of a tree gains nothing over a handful of primitives in straight-line
 /// code.
-pub const GPU_PRUNE_FROM: usize = 16;
+pub const GPU_PRUNE_FROM: PruneFrom = PruneFrom {
+    union: 16,
+    smooth_union: 16,
+};
+
+/// The fewest members of a group, by how it combines them, that a device's kernels prune.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PruneFrom {
+    pub union: usize,
+    pub smooth_union: usize,
+}
+
+impl PruneFrom {
+    /// Whether a kernel prunes `group`.
+    pub fn prunes(&self, group: &sdf_dsl::program::group::Group) -> bool {
+        let from = match group.combine {
+            sdf_dsl::program::group::Combine::Union => self.union,
+            sdf_dsl::program::group::Combine::SmoothUnion { .. } => self.smooth_union,
+        };
+        group.members.len() >= from
+    }
+}
 
 pub use renderer::{
     Drawn, FrameCosts, FrameTimes, GpuPicture, GpuRender, Output, Renderer, Timing, TimingSource,
@@ -79,7 +104,7 @@ pub struct Gpu {
     wgpu_adapter: wgpu::Adapter,
     timestamps: bool,
     /// The fewest members of a group its kernels prune ([`Gpu::kernel_program`]).
-    prune_from: usize,
+    prune_from: PruneFrom,
     /// The largest storage binding (and buffer) the device allows.
     binding_limit: u64,
     lost: Arc<Mutex<Option<String>>>,
@@ -181,14 +206,17 @@ impl Gpu {
     /// than the unpruned kernel's straight-line code on a CPU adapter: measured on lavapipe
     /// (two cores, 160 x 120), grids of 100, 1,000 and 10,000 primitives took 281, 568 and
     /// 767 ms a frame pruned against 18, 122 and 1,038 ms unpruned (the unpruned pipelines
-    /// took 0.2, 2.1 and 56 s to create, the pruned ones 0.1 to 0.2 s).
+    /// took 0.2, 2.1 and 56 s to create, the pruned ones 0.1 to 0.2 s); a smooth union's
+    /// shell walk skips more, and molecules (`scripts/molecule N 3`) of 300, 600 and 1,000
+    /// atoms took 408–517, 667–743 and 567–582 ms pruned against 260–276, 960–1,242 and
+    /// 2,236–2,312 ms unpruned.
     pub fn kernel_program<'p>(&self, program: &'p Program, prune: bool) -> Cow<'p, Program> {
-        let smallest = program.groups().iter().map(|g| g.members.len()).min();
-        match (prune, smallest) {
-            (_, None) => Cow::Borrowed(program),
-            (false, _) => Cow::Owned(program.without_groups()),
-            (true, Some(n)) if n >= self.prune_from => Cow::Borrowed(program),
-            (true, _) => Cow::Owned(program.with_groups_of_at_least(self.prune_from)),
+        let groups = program.groups();
+        match prune {
+            _ if groups.is_empty() => Cow::Borrowed(program),
+            false => Cow::Owned(program.without_groups()),
+            true if groups.iter().all(|g| self.prune_from.prunes(g)) => Cow::Borrowed(program),
+            true => Cow::Owned(program.with_groups_where(|g| self.prune_from.prunes(g))),
         }
     }
 
