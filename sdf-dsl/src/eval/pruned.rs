@@ -252,13 +252,13 @@ impl GroupTape {
                 // A walk without a restart knows only a bound of its value: walk again with
                 // a shell twice as wide, then opening every node the value does not rule out.
                 let shell = self.shell(at, count);
-                let thresholds = shell
+                shell
                     .into_iter()
                     .flat_map(|near| [1.0, 2.0].map(|w| near + w * SHELL_WIDTH * k))
-                    .chain([f64::INFINITY]);
-                thresholds.into_iter().find_map(|threshold| {
-                    self.fold(at, *k, link, threshold, point, params, scratch, count)
-                })
+                    .chain([f64::INFINITY])
+                    .find_map(|threshold| {
+                        self.fold(at, *k, link, threshold, point, params, scratch, count)
+                    })
             }
         };
         result.expect("a group has members")

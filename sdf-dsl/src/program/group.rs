@@ -30,18 +30,19 @@
 //!   `h` comes out exactly 0 and the colour's blend weight exactly 0, so the link returns the
 //!   running distance and colour unchanged, bit for bit. The fold runs in source order (the
 //!   smooth minimum is not associative) and a node is skipped only when all its members are.
-//! - **Restarts: the shell walk.** The chain forgets everything before a member that lies
-//!   `k` (and the slack) below the running value: `h` and the blend weight come out exactly 0
-//!   and 1, and the link returns that member's distance and colour exactly (the blend is
-//!   `ca·(1 − m) + cb·m` so that it does). Where every member is exact and has a box, a walk
-//!   finds such a member without knowing the running value. The fold is at least `least − k`,
-//!   `least` the smallest of its operands so far (a link is at least its smaller operand less
-//!   `k/4`, and the deficit never passes `k`), and it is monotone in every operand. So until
-//!   it knows the value, the walk *folds* each node whose bound reaches a threshold into a
-//!   lower bound `lo = least − k` of it instead of opening it; an evaluated member `d` makes
-//!   `lo` the larger of `smin(lo, d)` and `least − k`, or, where `d` lies below `lo` by `k`,
-//!   the slack and [`Bound::chain_drift`] (the f32 chain's rounding), restarts the fold at `d`
-//!   exactly. From there the rule above applies. The threshold is the bound of the leaf one
+//! - **Restarts: the shell walk.** The chain forgets everything before a member that lies `k`
+//!   (and the slack) below the running value: `h` and the blend weight come out exactly 0 and
+//!   1, and the link returns that member's distance and colour exactly (the blend is `select(m
+//!   < 1, ca + (cb − ca)·m, cb)` so that it does). Where every member is exact and has a box, a
+//!   walk finds such a member without knowing the running value. The fold is at least `least −
+//!   k`, `least` the smallest of its operands so far (a link is at least its smaller operand
+//!   less `k/4`, and the deficit never passes `k`), and it is monotone in every operand. So
+//!   until it knows the value, the walk *folds* each node whose bound reaches a threshold into
+//!   a lower bound `lo = least − k` of it instead of opening it, and passes over a node whose
+//!   bound lies `k` above `lo` (it leaves the value at least `lo`); an evaluated member `d`
+//!   makes `lo` the larger of `smin(lo, d)` and `least − k`, or, where `d` lies below `lo` by
+//!   `k`, the slack and [`Bound::chain_drift`] (the f32 chain's rounding), restarts the fold at
+//!   `d` exactly. From there the rule above applies. The threshold is the bound of the leaf one
 //!   descent to the least bound reaches, plus [`SHELL_WIDTH`] times `k`; a walk that finds no
 //!   restart runs again with twice that, then opening everything the rule above opens.
 
