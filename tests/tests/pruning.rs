@@ -496,8 +496,8 @@ fn a_counted_picture_sums_past_two_to_the_thirty_two() {
 }
 
 /// A CPU adapter's kernels prune only unions of thousands of members and smooth unions of
-/// hundreds, where pruning's frame catches up with straight-line code there
-/// (`Gpu::kernel_program` has the measurements); `--no-prune` prunes none.
+/// hundreds whose walk restarts, where pruning's frame catches up with straight-line code
+/// there (`Gpu::kernel_program` has the measurements); `--no-prune` prunes none.
 #[test]
 fn lavapipe_prunes_only_big_groups() {
     let Some(gpu) = sdf_tests::conformance::gpu() else {
@@ -516,6 +516,15 @@ fn lavapipe_prunes_only_big_groups() {
     assert_eq!(groups(scenes::molecule(300, 3), true), 0);
     assert_eq!(groups(scenes::molecule(600, 3), true), 1);
     assert_eq!(groups(scenes::molecule(600, 3), false), 0);
+    // A smooth union that cannot restart (ellipsoids are not exact) walks by the rule alone.
+    let ellipsoids =
+        (0..600).map(|i| ellipsoid(vec3(0.4, 0.3, 0.3)).translate(vec3(i as f32 * 0.5, 0.0, 0.0)));
+    let scene = Scene {
+        shape: smooth_union_all(0.3, ellipsoids),
+        camera: None,
+        light: None,
+    };
+    assert_eq!(groups(scene, true), 0);
 }
 
 /// The kernel carries each form of member once and the members as data: ten times the

@@ -19,9 +19,9 @@ use sdf_codegen::UniformLayout;
 use sdf_dsl::Program;
 use wgpu::util::DeviceExt;
 
-/// The fewest members of a union that a CPU adapter's kernels prune, and of a smooth union:
-/// about where pruning's frame time meets the unpruned kernel's on lavapipe
-/// ([`Gpu::kernel_program`]).
+/// The fewest members of a union that a CPU adapter's kernels prune, and of a smooth union
+/// whose walk restarts: about where pruning's frame time meets the unpruned kernel's on
+/// lavapipe ([`Gpu::kernel_program`]).
 pub const CPU_ADAPTER_PRUNE_FROM: PruneFrom = PruneFrom {
     union: 4096,
     smooth_union: 512,
@@ -37,16 +37,25 @@ pub const GPU_PRUNE_FROM: PruneFrom = PruneFrom {
 /// The fewest members of a group, by how it combines them, that a device's kernels prune.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PruneFrom {
+    /// Unions, and smooth unions whose walk cannot restart (a member not exact): these walk
+    /// by the skipping rule alone. (On lavapipe such a smooth union of 1,000 ellipsoids,
+    /// pruned, also miscounts the evaluations of some pixels' shading, and with normals by
+    /// the gradient gets some normals wrong, where the CPU mirror and the unpruned kernel
+    /// agree: found, not understood; another reason to leave them unpruned there.)
     pub union: usize,
+    /// Smooth unions whose walk restarts (the shell walk: every member exact).
     pub smooth_union: usize,
 }
 
 impl PruneFrom {
     /// Whether a kernel prunes `group`.
     pub fn prunes(&self, group: &sdf_dsl::program::group::Group) -> bool {
+        let restarts = group.nodes.first().and_then(|n| n.bound.restarts());
         let from = match group.combine {
-            sdf_dsl::program::group::Combine::Union => self.union,
-            sdf_dsl::program::group::Combine::SmoothUnion { .. } => self.smooth_union,
+            sdf_dsl::program::group::Combine::SmoothUnion { .. } if restarts.is_some() => {
+                self.smooth_union
+            }
+            _ => self.union,
         };
         group.members.len() >= from
     }
