@@ -476,21 +476,25 @@ mod tests {
         ]
     }
 
-    /// A shell walk, at any threshold, either certifies a restart and returns the chain's
-    /// distance and colour bit for bit, or returns nothing. Its chains are built to trap an
-    /// unsound bound: clusters of near-coincident spheres, whose fold dips up to `k` below
-    /// each of them, with nearer clusters later in source order, so that a member lands in
-    /// every band just below the bound of what came before.
-    #[test]
-    fn a_shell_walk_restarts_only_where_the_chain_forgets_what_came_before() {
-        use crate::prelude::*;
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = move || {
+    /// Numbers uniform in [0, 1), from `seed` (xorshift).
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
             seed ^= seed << 13;
             seed ^= seed >> 7;
             seed ^= seed << 17;
             (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        }
+    }
+
+    /// A shell walk, at any threshold, either certifies a restart and returns the chain's
+    /// distance and colour bit for bit, or returns nothing. Its chains are built to trap an
+    /// unsound bound: spheres ever nearer the points in source order, by steps of 0 (a
+    /// near-coincident copy, where the fold dips below both) to 1.5k, so that members land in
+    /// every band just below the bound of what came before.
+    #[test]
+    fn a_shell_walk_restarts_only_where_the_chain_forgets_what_came_before() {
+        use crate::prelude::*;
+        let mut next = uniform(0x9e37_79b9_7f4a_7c15);
         let k = 0.3;
         let (mut folds, mut restarted) = (0, 0);
         for _ in 0..40 {
@@ -566,13 +570,7 @@ mod tests {
         let pruning = tape.pruning.as_ref().expect("a group");
         let link = &pruning.groups[0].smooth.as_ref().expect("a smooth union").1;
         let mut scratch = Scratch::<f32>::new(Some(pruning));
-        let mut seed = 7u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(7);
         let apart = (k as f64 * (1.0 + SMOOTH_SLACK)) as f32;
         for _ in 0..10_000 {
             let mut channel = || 0.001f64.powf(next()) as f32;
