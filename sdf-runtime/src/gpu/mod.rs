@@ -39,9 +39,9 @@ pub const GPU_PRUNE_FROM: PruneFrom = PruneFrom {
 pub struct PruneFrom {
     /// Unions, and smooth unions whose walk cannot restart (a member not exact): these walk
     /// by the skipping rule alone. (On lavapipe such a smooth union of 1,000 ellipsoids,
-    /// pruned, also miscounts the evaluations of some pixels' shading, and with normals by
-    /// the gradient gets some normals wrong, where the CPU mirror and the unpruned kernel
-    /// agree: found, not understood; another reason to leave them unpruned there.)
+    /// pruned, shades some pixels from a normal loop that stopped after three of its six
+    /// evaluations, where the CPU mirror and the unpruned kernel agree: found, not
+    /// understood, docs/BENCHMARKS.md; another reason to leave them unpruned there.)
     pub union: usize,
     /// Smooth unions whose walk restarts (the shell walk: every member exact).
     pub smooth_union: usize,
