@@ -40,8 +40,8 @@ pub struct PruneFrom {
     /// Unions, and smooth unions whose walk cannot restart (a member not exact): these walk
     /// by the skipping rule alone. (On lavapipe such a smooth union of 1,000 ellipsoids,
     /// pruned, shades some pixels from a normal loop that stopped after three of its six
-    /// evaluations, where the CPU mirror and the unpruned kernel agree: most likely
-    /// llvmpipe's limit of 65,535 loop iterations an invocation, which long walks reach;
+    /// evaluations, where the CPU mirror and the unpruned kernel agree; perhaps llvmpipe's
+    /// limit of 65,535 loop iterations an invocation, which long walks may reach, not shown:
     /// docs/BENCHMARKS.md. Another reason to leave them unpruned there.)
     pub union: usize,
     /// Smooth unions whose walk restarts (the shell walk: every member exact).
