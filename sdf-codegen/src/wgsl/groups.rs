@@ -25,8 +25,9 @@
 use std::fmt::Write;
 
 use rustc_hash::FxHashMap as HashMap;
+
 use sdf_dsl::program::group::{Bound, Combine, NodeKind, SHELL_WIDTH, SMOOTH_SLACK};
-use sdf_dsl::program::{Id, Inst, Program, Ty};
+use sdf_dsl::program::{Aabb, Id, Inst, Program, Ty};
 
 use super::chunk::lets;
 use super::gradient::Given;
@@ -163,8 +164,7 @@ pub(crate) fn print(
             Combine::Union => write_union(&mut out, &name, &variants, p, &layout),
             Combine::SmoothUnion { k, link } => {
                 write_link(&mut out, &name, &sample, link, gradient);
-                let root = group.nodes.first().map(|n| &n.bound);
-                let smooth = Smooth::new(*k, root, group.members.len());
+                let smooth = Smooth::new(*k, group.restarts(), group.members.len());
                 write_smooth(&mut out, &name, &variants, p, &layout, &smooth);
             }
         }
@@ -707,8 +707,9 @@ struct Restarts {
 }
 
 impl Smooth {
-    fn new(k: f32, root: Option<&Bound>, links: usize) -> Smooth {
-        let restarts = root.and_then(Bound::restarts).map(|b| Restarts {
+    /// `root`: the root's box where the walk restarts (`Group::restarts`).
+    fn new(k: f32, root: Option<Aabb>, links: usize) -> Smooth {
+        let restarts = root.map(|b| Restarts {
             drift: up(links as f64 / f64::from(1u32 << 21)),
             two_k: up(2.0 * k as f64),
             magnitude: up(b.min.abs().max(b.max.abs()).max_element()),

@@ -55,6 +55,8 @@ struct GroupTape {
     order: Vec<u32>,
     /// The smooth radius and one link of the chain, for a smooth union.
     smooth: Option<(f64, Tape)>,
+    /// Whether the smooth union's walk may restart ([`Group::restarts`]).
+    restarts: bool,
 }
 
 /// Scratch space of a pruned evaluation, reused from point to point.
@@ -192,6 +194,7 @@ impl GroupTape {
             nodes: group.nodes.clone(),
             order: group.order.clone(),
             smooth,
+            restarts: group.restarts().is_some(),
         }
     }
 
@@ -269,7 +272,9 @@ impl GroupTape {
     /// to the least bound reaches, by [`SHELL_WIDTH`] times `k` and then twice that. `None`
     /// where the group cannot restart (a member not exact, or without a box).
     fn shell(&self, at: DVec3, count: &mut u64) -> Option<f64> {
-        self.nodes.first()?.bound.restarts()?;
+        if !self.restarts {
+            return None;
+        }
         let lower = |n: u32, count: &mut u64| {
             *count += 1;
             self.nodes[n as usize].bound.lower(at)

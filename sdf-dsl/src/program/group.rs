@@ -328,6 +328,15 @@ impl Group {
         });
     }
 
+    /// The root's box, where the group is a smooth union whose walk may restart (the module
+    /// comment's shell walk): every member exact, with a box.
+    pub fn restarts(&self) -> Option<Aabb> {
+        match self.combine {
+            Combine::SmoothUnion { .. } => self.nodes.first()?.bound.restarts(),
+            Combine::Union => None,
+        }
+    }
+
     /// The primitives of all members.
     pub fn primitives(&self) -> u64 {
         self.members.iter().map(|m| m.primitives as u64).sum()

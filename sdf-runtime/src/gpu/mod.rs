@@ -51,12 +51,9 @@ pub struct PruneFrom {
 impl PruneFrom {
     /// Whether a kernel prunes `group`.
     pub fn prunes(&self, group: &sdf_dsl::program::group::Group) -> bool {
-        let restarts = group.nodes.first().and_then(|n| n.bound.restarts());
-        let from = match group.combine {
-            sdf_dsl::program::group::Combine::SmoothUnion { .. } if restarts.is_some() => {
-                self.smooth_union
-            }
-            _ => self.union,
+        let from = match group.restarts() {
+            Some(_) => self.smooth_union,
+            None => self.union,
         };
         group.members.len() >= from
     }
