@@ -33,6 +33,9 @@ pub struct Stats {
     pub primitives: u64,
     /// Whether the field was evaluated pruned.
     pub pruned: bool,
+    /// Pixels whose loops the GPU's driver ended early, so that they are wrong (llvmpipe's
+    /// limit of 65,535 loop iterations a SIMD vector of invocations; 0 on the CPU).
+    pub loops_cut: u64,
 }
 
 impl Stats {
@@ -43,6 +46,7 @@ impl Stats {
             evaluations_per_pixel: render.evaluations_per_pixel(),
             primitive_evaluations_per_pixel: render.primitive_evaluations_per_pixel(),
             pruned: render.pruned,
+            loops_cut: render.loops_cut.len() as u64,
             ..Stats::empty(program, view, adapter)
         }
     }
@@ -62,6 +66,7 @@ impl Stats {
             evaluations_per_pixel: costs.map_or(f64::NAN, |c| c.evaluations_per_pixel()),
             primitive_evaluations_per_pixel: costs.map(|c| c.primitive_evaluations_per_pixel()),
             pruned,
+            loops_cut: costs.map_or(0, |c| c.loops_cut),
             ..Stats::empty(program, view, adapter)
         }
     }
@@ -79,6 +84,7 @@ impl Stats {
             primitive_evaluations_per_pixel: None,
             primitives: program.primitives(),
             pruned: false,
+            loops_cut: 0,
         }
     }
 
@@ -103,6 +109,14 @@ impl Stats {
             self.primitives,
             if self.pruned { "pruned" } else { "not pruned" },
         );
+        if self.loops_cut > 0 {
+            eprintln!(
+                "stats:   warning: the driver ended the loops of {} pixels early, so they are wrong \
+                 (llvmpipe stops every loop of 8 invocations after 65,535 iterations in all, \
+                 which long walks of big pruned groups or a large step budget reach)",
+                self.loops_cut
+            );
+        }
         if let Some(path) = json {
             let mut text = serde_json::to_string_pretty(self)
                 .map_err(|e| Failure::runtime(format!("cannot write the stats: {e}")))?;

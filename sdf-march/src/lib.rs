@@ -172,11 +172,21 @@ pub struct Render<F: Float = f32> {
     pub primitive_evaluations: Option<u64>,
     /// Whether the field was evaluated pruned (the scene has groups and the settings allow).
     pub pruned: bool,
+    /// The pixels, row by row from the top left, whose loops the GPU's driver ended early, in
+    /// increasing order: llvmpipe ends every loop of a SIMD vector of invocations once they
+    /// have iterated 65,535 times in all, which long walks of big groups reach. Their records
+    /// are not what the kernel computes. Empty on the CPU.
+    pub loops_cut: Vec<u32>,
 }
 
 impl<F: Float> Render<F> {
     pub fn pixel(&self, x: u32, y: u32) -> &Pixel<F> {
         &self.pixels[(y * self.width + x) as usize]
+    }
+
+    /// Whether the driver ended the loops of pixel (x, y) early ([`Render::loops_cut`]).
+    pub fn loops_cut(&self, x: u32, y: u32) -> bool {
+        self.loops_cut.binary_search(&(y * self.width + x)).is_ok()
     }
 
     /// Mean primitive evaluations per pixel, the pre-pass's shared out, where counted.

@@ -126,6 +126,7 @@ pub fn render_with_progress<F: Float>(
         prepass_evaluations: starts.tiles.iter().map(|s| s.1 as u64).sum(),
         primitive_evaluations: Some(primitive_evaluations.into_inner()),
         pruned: tapes.is_pruned(),
+        loops_cut: Vec::new(),
     })
 }
 

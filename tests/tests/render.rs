@@ -458,3 +458,59 @@ fn an_ill_conditioned_refinement_is_explained_and_nothing_else_is() {
     );
     assert!(report.unexplained > 0, "{}", report.summary());
 }
+
+/// llvmpipe ends every loop of a SIMD vector of invocations once they have iterated 65,535
+/// times in all. A ray that steps 0.5 at a time along a plane, 200,001 times before it passes
+/// the maximum distance, is cut there: its record and the counted picture say so, and the
+/// cross-check puts the disagreement down to the driver and warns. 20,001 steps are not cut.
+/// (On an adapter without the limit every ray agrees and nothing is cut.)
+#[test]
+fn a_pixel_whose_loops_the_driver_cut_says_so_and_the_check_names_it() {
+    use sdf_march::{MAX_STEPS, Picture};
+    use sdf_runtime::check::Category;
+    let Some(gpu) = gpu() else { return };
+    let limited = gpu.adapter().contains("llvmpipe");
+    let p = program("plane(vec3(0.0, 1.0, 0.0), 0.0)");
+    for (max_dist, steps, cut) in [(100_000.0, 200_002, limited), (10_000.0, 20_002, false)] {
+        let mut view = View {
+            camera: Camera {
+                position: glam::Vec3::new(0.0, 0.5, 0.0),
+                look_at: glam::Vec3::new(0.0, 0.5, 1.0),
+                zoom: 1.0,
+            },
+            ..View::sized(1, 1)
+        };
+        view.settings.method = Method::Sphere;
+        view.settings.max_steps = MAX_STEPS;
+        view.settings.max_dist = max_dist;
+        let cpu = march::render::<f32>(&p, &view).expect("renders");
+        assert_eq!(cpu.pixel(0, 0).ray.outcome, Outcome::Miss);
+        assert_eq!(cpu.pixel(0, 0).ray.steps, steps);
+        let frame = gpu.render(&p, &view).expect("renders").render;
+        let report = cross_check(&p, &view, &frame, gpu.adapter()).expect("checks");
+        let summary = report.summary();
+        assert!(report.passed(), "{summary}");
+        let warned = summary.contains("warning: the driver ended the loops of 1 ");
+        if cut {
+            assert_eq!(frame.loops_cut, vec![0], "{max_dist}");
+            assert_ne!(frame.pixel(0, 0).ray.steps, steps);
+            assert_eq!(report.category(0, 0), Category::LoopLimit, "{summary}");
+            assert_eq!(report.loop_limit, 1);
+        } else {
+            assert!(
+                frame.loops_cut.is_empty(),
+                "{max_dist}: {:?}",
+                frame.loops_cut
+            );
+            assert_eq!(frame.pixel(0, 0).ray.steps, steps);
+            assert_eq!(report.category(0, 0), Category::Agree, "{summary}");
+        }
+        assert_eq!(warned, cut, "{summary}");
+        let mut renderer = gpu.renderer_for(&p, &view).expect("compiles");
+        let picture = renderer
+            .counted_picture(&view, Picture::Color)
+            .expect("draws");
+        let costs = picture.costs.expect("counted");
+        assert_eq!(costs.loops_cut, cut as u64, "{max_dist}");
+    }
+}

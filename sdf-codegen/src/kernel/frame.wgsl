@@ -32,6 +32,22 @@ struct Frame {
 // Every evaluation of the scene, for the cost outputs.
 var<private> evaluations: u32;
 
+//#if batch
+// 1 where the driver ended this invocation's loops early, else 0: llvmpipe stops every loop
+// of a SIMD vector of invocations once their loops have iterated 65,535 times in all (its
+// LP_MAX_TGSI_LOOP_ITERATIONS), which a long walk of a big group can reach. A loop whose trip
+// count the compiler cannot know (`min(max_steps, 2)`, 2 but for a budget of 1 step) then
+// runs short. Called last, it sees whether any loop before it was cut.
+fn loops_cut() -> u32 {
+    let want = min(frame.max_steps, 2u);
+    var ran = 0u;
+    for (var i = 0u; i < want; i++) {
+        ran += 1u;
+    }
+    return select(0u, 1u, ran < want);
+}
+
+//#endif
 fn field(p: vec3<f32>) -> f32 {
     evaluations += 1u;
     return scene_sdf(p);

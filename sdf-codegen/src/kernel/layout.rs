@@ -93,7 +93,10 @@ pub struct Pixel {
     pub evaluations: u32,
     /// Every primitive formula and bound test the evaluations ran.
     pub primitive_evaluations: u32,
-    _pad: u32,
+    /// 1 where the driver ended the loops of this pixel, or of its tile's cone, early
+    /// (llvmpipe's limit of 65,535 loop iterations a SIMD vector of invocations, the kernel's
+    /// `loops_cut`): the record is then not what the kernel computes.
+    pub loops_cut: u32,
 }
 
 impl Pixel {
@@ -332,6 +335,7 @@ mod tests {
                 steps,
                 evaluations,
                 primitive_evaluations,
+                loops_cut,
             });
             assert_eq!(pixel, wgsl_layout(&m, "Pixel"), "{stage:?}");
             assert_eq!(pixel.1 as usize, PIXEL_SIZE);
@@ -417,7 +421,7 @@ mod tests {
             steps: 7,
             evaluations: 9,
             primitive_evaluations: 90,
-            _pad: 0,
+            loops_cut: 0,
         };
         let mut bytes = vec![0u8];
         bytes.extend_from_slice(bytemuck::bytes_of(&record));

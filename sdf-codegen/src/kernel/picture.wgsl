@@ -3,14 +3,16 @@
 //! of `picture`. The depth picture (of one band, the whole frame) takes two passes: the
 //! first stores each hit's depth as ordered bits and the frame's nearest and farthest hit,
 //! the second turns them into greys. Where `frame.count` is 1 it also sums
-//! the frame's evaluations and primitive evaluations, so that the costs need no records.
+//! the frame's evaluations and primitive evaluations, so that the costs need no records, and
+//! counts the pixels whose loops the driver cut (`loops_cut`).
 @group(0) @binding(1) var<storage, read_write> picture: array<u32>;
 // The nearest and farthest hit's depth, as ordered bits (0xffffffff and 0 before the frame),
-// then the frame's evaluations and primitive evaluations, each a 64-bit sum, low word first
-// (0 before a counted frame).
-@group(0) @binding(3) var<storage, read_write> sums: array<atomic<u32>, 6>;
+// then the frame's evaluations and primitive evaluations, each a 64-bit sum, low word first,
+// then the pixels whose loops the driver cut (0 before a counted frame).
+@group(0) @binding(3) var<storage, read_write> sums: array<atomic<u32>, 7>;
 const SUM_EVALUATIONS = 2u;
 const SUM_PRIMITIVE_EVALUATIONS = 4u;
+const SUM_LOOPS_CUT = 6u;
 
 @compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -25,6 +27,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let pixel = render_pixel(px);
     add_costs(pixel.evaluations, pixel.primitive_evaluations);
+    if frame.count != 0u && pixel.loops_cut != 0u {
+        atomicAdd(&sums[SUM_LOOPS_CUT], 1u);
+    }
     picture[i] = texel(pixel);
 }
 

@@ -10,6 +10,8 @@ struct Pixel {
     evaluations: u32,
     // Primitive formulas and bound tests (the scene's functions count them).
     primitive_evaluations: u32,
+    // 1 where the driver cut the loops of this pixel, or of its tile's cone (`loops_cut`).
+    loops_cut: u32,
 }
 
 fn render_pixel(px: vec2<u32>) -> Pixel {
@@ -44,5 +46,9 @@ fn render_pixel(px: vec2<u32>) -> Pixel {
         color = scene_sdf_color(p).color * lit;
         //#endif
     }
-    return Pixel(color, m.t, n, m.outcome, m.steps, evaluations, scene_primitive_count(evaluations));
+    // (The stages that read no records, the fragment's, leave it 0.)
+    let cut = loops_cut() | tile_cut(px); //#if refines batch
+    let cut = loops_cut(); //#if !refines batch
+    let cut = 0u; //#if !batch
+    return Pixel(color, m.t, n, m.outcome, m.steps, evaluations, scene_primitive_count(evaluations), cut);
 }

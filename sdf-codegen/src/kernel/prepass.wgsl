@@ -53,7 +53,12 @@ fn prepass(@builtin(global_invocation_id) id: vec3<u32>) {
     let tile = id.xy;
     let down = (frame.resolution.y + PREPASS_TILE - 1u) / PREPASS_TILE;
     if tile.x < tiles_across() && tile.y < down {
-        let start = tile_start(tile);
+        var start = tile_start(tile);
+        // A cone whose loops the driver cut (`loops_cut`) may have stepped past a surface:
+        // its rays start at the camera instead, and `tile_cut` tells them why.
+        if loops_cut() != 0u {
+            start.t = -1.0;
+        }
         starts[tile.y * tiles_across() + tile.x] = start;
         add_costs(start.evaluations, start.primitive_evaluations); //#if picture
     }
@@ -66,6 +71,14 @@ fn ray_start(px: vec2<u32>) -> f32 {
         return 0.0;
     }
     let tile = px / PREPASS_TILE;
-    return starts[tile.y * tiles_across() + tile.x].t; //#if batch
+    return max(starts[tile.y * tiles_across() + tile.x].t, 0.0); //#if batch
     return tile_start(tile).t; //#if !batch
 }
+//#if batch
+
+// 1 where the driver cut the loops of the cone of pixel `px`'s tile, else 0.
+fn tile_cut(px: vec2<u32>) -> u32 {
+    let tile = px / PREPASS_TILE;
+    return select(0u, 1u, frame.prepass != 0u && starts[tile.y * tiles_across() + tile.x].t < 0.0);
+}
+//#endif

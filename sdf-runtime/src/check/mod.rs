@@ -47,7 +47,12 @@
 //!   gradients have no propagated bound: they are held to 2^-10 radians.
 //! - **Cost**: with shadows off, the evaluations spent after marching (normals, colour,
 //!   occlusion) must be exactly the reference's.
-//! - **Non-finite** values anywhere in the candidate are always unexplained.
+//! - **Non-finite** values anywhere in the candidate are unexplained.
+//! - **Loops the driver cut.** A GPU kernel notes in each record whether its driver ended the
+//!   pixel's loops early ([`Render::loops_cut`]: llvmpipe stops every loop of a SIMD vector of
+//!   invocations after 65,535 iterations in all, which long walks of big groups reach). Any
+//!   disagreement there is put down to that ([`Category::LoopLimit`]), and the summary warns
+//!   that the picture is wrong there.
 //!
 //! Explained pixels are expected to stay under 1% of an image ([`Report::explained_fraction`]).
 
@@ -126,7 +131,7 @@ pub fn cross_check(
         .flat_map_iter(|y| {
             let mut check = tapes.pixel_check();
             (0..w)
-                .map(|x| check.run(x, y, candidate.pixel(x, y)))
+                .map(|x| check.verdict(x, y, candidate))
                 .collect::<Vec<_>>()
         })
         .collect();
@@ -152,7 +157,7 @@ pub fn check_pixel(
             height,
         });
     }
-    let (category, mismatch, _) = tapes.pixel_check().run(x, y, candidate.pixel(x, y));
+    let (category, mismatch, _) = tapes.pixel_check().verdict(x, y, candidate);
     Ok((category, mismatch))
 }
 
@@ -208,6 +213,29 @@ struct PixelCheck<'a, 't> {
 }
 
 impl PixelCheck<'_, '_> {
+    /// The verdict for pixel (x, y) of `candidate`: a disagreement where the driver cut the
+    /// pixel's loops is [`Category::LoopLimit`], whatever else the reference finds.
+    fn verdict(
+        &mut self,
+        x: u32,
+        y: u32,
+        candidate: &Render<f32>,
+    ) -> (Category, Option<Mismatch>, f64) {
+        let (category, mismatch, depth_err) = self.run(x, y, candidate.pixel(x, y));
+        match mismatch {
+            Some(m) if candidate.loops_cut(x, y) => {
+                let what = format!("{}; the driver cut this pixel's loops", m.what);
+                let m = Mismatch {
+                    category: Category::LoopLimit,
+                    what,
+                    ..m
+                };
+                (Category::LoopLimit, Some(m), depth_err)
+            }
+            _ => (category, mismatch, depth_err),
+        }
+    }
+
     /// The verdict for pixel (x, y), a mismatch's detail, and the relative depth error.
     fn run(&mut self, x: u32, y: u32, got: &Pixel<f32>) -> (Category, Option<Mismatch>, f64) {
         let view = self.view;

@@ -27,6 +27,11 @@ pub enum Category {
     /// [`PREPASS_TIE`](super::PREPASS_TIE) of its stop test, so a rounding decides where the
     /// tile's rays start, and they march a different number of steps.
     PrepassTie,
+    /// Explained: the GPU's driver ended the loops of the pixel, or of its tile's cone, early
+    /// ([`Render::loops_cut`]: llvmpipe's limit of 65,535 loop iterations a SIMD vector of
+    /// invocations), so the record is not what the kernel computes. Not a fault of the kernel,
+    /// but the picture is wrong there: the summary says so.
+    LoopLimit,
     /// A non-finite value in the candidate's outputs (never explained).
     NonFinite,
     /// A disagreement the reference does not explain.
@@ -43,6 +48,7 @@ impl Category {
                 | Category::OverlapTie
                 | Category::RefinementTie
                 | Category::PrepassTie
+                | Category::LoopLimit
         )
     }
 
@@ -55,6 +61,7 @@ impl Category {
             Category::OverlapTie => Some([255, 120, 0]),
             Category::RefinementTie => Some([0, 200, 200]),
             Category::PrepassTie => Some([160, 90, 255]),
+            Category::LoopLimit => Some([255, 255, 255]),
             Category::NonFinite => Some([255, 0, 255]),
             Category::Unexplained => Some([255, 0, 0]),
         }
@@ -107,6 +114,8 @@ pub struct Report {
     pub overlap_tie: u64,
     pub refinement_tie: u64,
     pub prepass_tie: u64,
+    /// Disagreements where the driver cut the pixel's loops ([`Category::LoopLimit`]).
+    pub loop_limit: u64,
     /// Pixels neither agreeing nor explained (non-finite ones included).
     pub unexplained: u64,
     pub non_finite: u64,
@@ -136,6 +145,7 @@ impl Report {
         let overlap_tie = count(Category::OverlapTie);
         let refinement_tie = count(Category::RefinementTie);
         let prepass_tie = count(Category::PrepassTie);
+        let loop_limit = count(Category::LoopLimit);
         let non_finite = count(Category::NonFinite);
         let mut unexplained: Vec<Mismatch> = Vec::new();
         let mut explained: Vec<Mismatch> = Vec::new();
@@ -166,12 +176,18 @@ impl Report {
         Report {
             pixels: verdicts.len() as u64,
             agree: count(Category::Agree),
-            explained: grazing + step_budget + overlap_tie + refinement_tie + prepass_tie,
+            explained: grazing
+                + step_budget
+                + overlap_tie
+                + refinement_tie
+                + prepass_tie
+                + loop_limit,
             grazing,
             step_budget,
             overlap_tie,
             refinement_tie,
             prepass_tie,
+            loop_limit,
             unexplained: count(Category::Unexplained) + non_finite,
             non_finite,
             faults,
@@ -212,7 +228,7 @@ impl Report {
     pub fn summary(&self) -> String {
         let pct = |n: u64| 100.0 * n as f64 / self.pixels.max(1) as f64;
         let mut s = format!(
-            "{} pixels: {} agree, {} explained ({:.2}%: {} grazing, {} near the step budget, {} at an overlap test's tie, {} at an ill-conditioned refinement, {} at the pre-pass's tie), {} unexplained ({} non-finite); largest relative depth error {:.2e}\n",
+            "{} pixels: {} agree, {} explained ({:.2}%: {} grazing, {} near the step budget, {} at an overlap test's tie, {} at an ill-conditioned refinement, {} at the pre-pass's tie, {} where the driver cut the loops), {} unexplained ({} non-finite); largest relative depth error {:.2e}\n",
             self.pixels,
             self.agree,
             self.explained,
@@ -222,10 +238,17 @@ impl Report {
             self.overlap_tie,
             self.refinement_tie,
             self.prepass_tie,
+            self.loop_limit,
             self.unexplained,
             self.non_finite,
             self.max_depth_rel_err
         );
+        if self.loop_limit > 0 {
+            s.push_str(&format!(
+                "  warning: the driver ended the loops of {} disagreeing pixels early, so the GPU's picture is wrong there (llvmpipe stops every loop of 8 invocations after 65,535 iterations in all)\n",
+                self.loop_limit
+            ));
+        }
         for m in self.mismatches.iter().filter(|m| !m.category.explained()) {
             s.push_str(&format!("  pixel ({}, {}): {}\n", m.x, m.y, m.what));
         }
@@ -234,7 +257,7 @@ impl Report {
 
     /// The difference image as 8-bit RGB: agreeing pixels show the render dimmed to a third,
     /// grazing ones yellow, near-budget ones blue, overlap ties orange, refinement ties cyan,
-    /// non-finite magenta, unexplained red.
+    /// pre-pass ties violet, loops the driver cut white, non-finite magenta, unexplained red.
     pub fn diff_image(&self, render: &Render<f32>) -> Vec<u8> {
         let base = render.rgb8(Default::default(), 1);
         base.chunks_exact(3)

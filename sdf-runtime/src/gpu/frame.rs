@@ -286,14 +286,15 @@ fn readback(
     Ok(slot.clone().expect("made above"))
 }
 
-/// The words of the picture stage's `sums`: the depth range, then two 64-bit sums.
-const SUMS: usize = 6;
+/// The words of the picture stage's `sums`: the depth range, two 64-bit sums, a count.
+const SUMS: usize = 7;
 
-/// The frame's evaluations and primitive evaluations from the bytes of its sums.
-pub(super) fn costs_of(bytes: &[u8]) -> (u64, u64) {
+/// The frame's evaluations, primitive evaluations and pixels whose loops the driver cut,
+/// from the bytes of its sums.
+pub(super) fn costs_of(bytes: &[u8]) -> (u64, u64, u64) {
     let words: Vec<u32> = bytemuck::pod_collect_to_vec(bytes);
     let sum = |at: usize| words[at] as u64 | (words[at + 1] as u64) << 32;
-    (sum(2), sum(4))
+    (sum(2), sum(4), words[6] as u64)
 }
 
 /// A frame ready to encode: the kernel's pipeline and scene group, the resources of
@@ -360,7 +361,7 @@ pub(super) fn write_slots(gpu: &Gpu, frame: &Prepared, view: &View) {
     }
     gpu.queue.write_buffer(&target.slots, 0, &bytes);
     if frame.depth() || frame.count {
-        let zero: [u32; SUMS] = [u32::MAX, 0, 0, 0, 0, 0];
+        let zero: [u32; SUMS] = [u32::MAX, 0, 0, 0, 0, 0, 0];
         gpu.queue
             .write_buffer(&target.sums, 0, bytemuck::cast_slice(&zero));
     }

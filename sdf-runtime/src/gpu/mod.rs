@@ -38,11 +38,11 @@ pub const GPU_PRUNE_FROM: PruneFrom = PruneFrom {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PruneFrom {
     /// Unions, and smooth unions whose walk cannot restart (a member not exact): these walk
-    /// by the skipping rule alone. (On lavapipe such a smooth union of 1,000 ellipsoids,
-    /// pruned, shades some pixels from a normal loop that stopped after three of its six
-    /// evaluations, where the CPU mirror and the unpruned kernel agree; perhaps llvmpipe's
-    /// limit of 65,535 loop iterations an invocation, which long walks may reach, not shown:
-    /// docs/BENCHMARKS.md. Another reason to leave them unpruned there.)
+    /// by the skipping rule alone. (On lavapipe, long walks reach llvmpipe's limit of 65,535
+    /// loop iterations a SIMD vector of 8 invocations, after which it ends every loop: pruned,
+    /// a smooth union of 1,000 ellipsoids at 160 x 120 has 312 pixels cut so, which the
+    /// kernel's records and `sdf check` name (`Render::loops_cut`). Another reason to leave
+    /// them unpruned there.)
     pub union: usize,
     /// Smooth unions whose walk restarts (the shell walk: every member exact).
     pub smooth_union: usize,

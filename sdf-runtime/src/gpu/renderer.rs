@@ -79,6 +79,8 @@ pub struct FrameCosts {
     pub pixels: u64,
     pub evaluations: u64,
     pub primitive_evaluations: u64,
+    /// Pixels whose loops the driver ended early ([`sdf_march::Render::loops_cut`]).
+    pub loops_cut: u64,
 }
 
 impl FrameCosts {
@@ -297,6 +299,7 @@ impl Renderer<'_> {
         let mut pixels = Vec::with_capacity(w as usize * h as usize);
         let (mut ms, mut wall_ms) = (0.0, 0.0);
         let mut primitive_evaluations = 0;
+        let mut loops_cut = Vec::new();
         let bands = frame.target.bands.len();
         let timer = frame.target.timer(gpu, TimerUse::Bands, bands)?;
         let starts = match frame.marching.prepass {
@@ -331,6 +334,9 @@ impl Renderer<'_> {
             for bytes in records.chunks_exact(PIXEL_SIZE) {
                 let record: kernel::Pixel = bytemuck::pod_read_unaligned(bytes);
                 primitive_evaluations += record.primitive_evaluations as u64;
+                if record.loops_cut != 0 {
+                    loops_cut.push(pixels.len() as u32);
+                }
                 pixels.push(
                     record
                         .decode()
@@ -362,6 +368,7 @@ impl Renderer<'_> {
                 // (A kernel from elsewhere counts none.)
                 primitive_evaluations: self.generated.then_some(primitive_evaluations),
                 pruned,
+                loops_cut,
             },
             adapter: gpu.adapter.clone(),
             timing: Timing {
@@ -901,11 +908,12 @@ impl GpuPicture {
         sums: Option<Vec<u8>>,
     ) -> GpuPicture {
         let costs = sums.map(|bytes| {
-            let (evaluations, primitive_evaluations) = costs_of(&bytes);
+            let (evaluations, primitive_evaluations, loops_cut) = costs_of(&bytes);
             FrameCosts {
                 pixels: width as u64 * height as u64,
                 evaluations,
                 primitive_evaluations,
+                loops_cut,
             }
         });
         GpuPicture {
