@@ -42,7 +42,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let gpu = match args.common.backend {
         Some(BackendKind::Cpu) => None,
         // A check compares the GPU with the CPU: without a GPU there is nothing to check.
-        _ => Some(sdf_runtime::gpu::Gpu::new()?),
+        _ => Some(args.common.configured(sdf_runtime::gpu::Gpu::new()?)),
     };
     let files: Vec<Option<&PathBuf>> = if args.scenes.is_empty() {
         vec![None]

@@ -78,6 +78,12 @@ fn codegen_failure(e: CodegenError) -> Failure {
 pub fn run(args: Args) -> Result<(), Failure> {
     let (name, scene, program) = load(args.scene.as_deref())?;
     let view = args.common.view(&scene, &program)?;
+    // The shaders carry every group pruned, unless the options say otherwise.
+    let program = match args.common.prune_from {
+        _ if !view.settings.prune => program.without_groups(),
+        Some(n) => program.with_groups_where(|g| g.members.len() >= n as usize),
+        None => program,
+    };
     if args.stage != StageKind::Sdf && (!args.prefix.is_empty() || args.gradient) {
         return Err(Failure::bad_input(
             "--prefix and --gradient apply to --stage sdf (the kernels name the scene's functions scene_*)",

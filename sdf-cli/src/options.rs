@@ -7,7 +7,7 @@ use clap::ValueEnum;
 use glam::Vec3;
 use sdf_runtime::dsl::syntax::render_error;
 use sdf_runtime::dsl::{Camera, Program, Scene};
-use sdf_runtime::gpu::{Gpu, GpuError};
+use sdf_runtime::gpu::{Gpu, GpuError, PruneFrom};
 use sdf_runtime::march::{self, Lighting, MarchSettings, Method, NormalMethod, Shadows, View};
 
 use crate::{Failure, exit};
@@ -76,6 +76,13 @@ pub struct Common {
     /// bounds (the pictures are the same bit for bit; for comparisons).
     #[arg(long)]
     pub no_prune: bool,
+    /// On the GPU, prune every group of at least N members (default: the adapter's: 16 on a
+    /// GPU; on a CPU adapter such as lavapipe 4,096, and 512 for smooth unions of exact
+    /// members); the CPU mirror prunes every group. For comparisons: the pictures are the
+    /// same bit for bit.
+    #[arg(long, value_name = "N", conflicts_with = "no_prune",
+          value_parser = clap::value_parser!(u32).range(1..))]
+    pub prune_from: Option<u32>,
     /// The step budget of a ray (1 to 1000000).
     #[arg(long, default_value_t = 100, allow_negative_numbers = true,
           value_parser = clap::value_parser!(u32).range(1..=i64::from(march::MAX_STEPS)))]
@@ -214,9 +221,9 @@ impl Common {
     pub fn gpu(&self) -> Result<Option<Gpu>, Failure> {
         match self.backend {
             Some(BackendKind::Cpu) => Ok(None),
-            Some(BackendKind::Gpu) => Ok(Some(Gpu::new()?)),
+            Some(BackendKind::Gpu) => Ok(Some(self.configured(Gpu::new()?))),
             None => match Gpu::new() {
-                Ok(gpu) => Ok(Some(gpu)),
+                Ok(gpu) => Ok(Some(self.configured(gpu))),
                 Err(e @ (GpuError::NoAdapter(_) | GpuError::Device(_))) => {
                     eprintln!("note: {e}; using the CPU");
                     Ok(None)
@@ -224,6 +231,14 @@ impl Common {
                 Err(e) => Err(e.into()),
             },
         }
+    }
+
+    /// `gpu` with the options' pruning threshold (`--prune-from`), if given.
+    pub fn configured(&self, mut gpu: Gpu) -> Gpu {
+        if let Some(n) = self.prune_from {
+            gpu.set_prune_from(PruneFrom::all(n as usize));
+        }
+        gpu
     }
 }
 

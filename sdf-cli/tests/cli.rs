@@ -1036,6 +1036,48 @@ fn stats_of(scene: &str, backend: &str, extra: &[&str]) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).expect("JSON")
 }
 
+/// `--prune-from N` sets the GPU's pruning threshold: a 65-member grid, below lavapipe's
+/// default of 4,096, prunes from 16 and not from 100, and evaluates fewer primitives pruned.
+/// A threshold of 0, or one beside `--no-prune`, is refused.
+#[test]
+fn prune_from_sets_the_gpus_threshold() {
+    if gpu_skipped() {
+        return;
+    }
+    let at = |n: &str| stats_of(&grid_scene(64), "gpu", &["--prune-from", n]);
+    let (below, above) = (at("16"), at("100"));
+    assert_eq!(below["pruned"], true, "{below}");
+    assert_eq!(above["pruned"], false, "{above}");
+    let primitives = |s: &serde_json::Value| s["primitive_evaluations_per_pixel"].as_f64().unwrap();
+    assert!(primitives(&below) < primitives(&above), "{below} {above}");
+    let default = stats_of(&grid_scene(64), "gpu", &[]);
+    if default["adapter"].as_str().unwrap().contains("llvmpipe") {
+        assert_eq!(default["pruned"], false, "{default}");
+    }
+    // `sdf emit` prunes every group, unless told a threshold or not to prune.
+    let file = temp("prune-from.sdf");
+    std::fs::write(&file, grid_scene(64)).unwrap();
+    let walks = |extra: &[&str]| {
+        let mut args = vec!["emit", file.to_str().unwrap()];
+        args.extend(extra);
+        String::from_utf8(ok(&args).stdout)
+            .unwrap()
+            .contains("fn sdf_g0(")
+    };
+    assert!(walks(&[]) && walks(&["--prune-from", "16"]));
+    assert!(!walks(&["--prune-from", "100"]) && !walks(&["--no-prune"]));
+    for args in [
+        &["render", "--prune-from", "0"][..],
+        &["render", "--prune-from", "16", "--no-prune"],
+        &["check", "--prune-from", "x"],
+    ] {
+        let run = sdf(args);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains("--prune-from"), "{args:?}: {stderr}");
+    }
+}
+
 #[test]
 fn stats_report_the_costs_and_whether_the_scene_was_pruned() {
     for &backend in backends() {

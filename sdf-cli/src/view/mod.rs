@@ -66,7 +66,10 @@ pub fn run(args: Args) -> Result<(), Failure> {
         args.view,
     )?;
     if let Some(frames) = args.offscreen_frames {
-        let gpu: &'static Gpu = Box::leak(Box::new(Gpu::open(&AdapterChoice::default())?));
+        let gpu = args
+            .common
+            .configured(Gpu::open(&AdapterChoice::default())?);
+        let gpu: &'static Gpu = Box::leak(Box::new(gpu));
         return offscreen::run(gpu, session, frames);
     }
     window::run(session, args.screenshot)

@@ -38,6 +38,8 @@ pub struct Session {
     pub pipelines_logged: usize,
     pub view: View,
     pub kind: ViewKind,
+    /// The options, for the GPU the window opens (`Common::configured`).
+    pub common: Common,
 
     /// The camera the window started with (key `r` returns to it).
     pub home: Camera,
@@ -77,6 +79,7 @@ impl Session {
             pipelines_logged: 0,
             view,
             kind,
+            common: common.clone(),
             selected: 0,
             traced: None,
             error: None,

@@ -110,7 +110,7 @@ impl App {
                 .map_err(|e| no_display_failure(&e.to_string()))?,
         );
         let (gpu, surface) = Gpu::open_for_window(&AdapterChoice::default(), window.clone())?;
-        let gpu: &'static Gpu = Box::leak(Box::new(gpu));
+        let gpu: &'static Gpu = Box::leak(Box::new(self.session.common.configured(gpu)));
         let caps = surface.get_capabilities(gpu.wgpu_adapter());
         // A plain (not sRGB) format: the picture's bytes go to the screen as they are.
         let format = caps

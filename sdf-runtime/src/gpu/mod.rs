@@ -49,6 +49,14 @@ pub struct PruneFrom {
 }
 
 impl PruneFrom {
+    /// The same threshold for every kind of group.
+    pub fn all(members: usize) -> PruneFrom {
+        PruneFrom {
+            union: members,
+            smooth_union: members,
+        }
+    }
+
     /// Whether a kernel prunes `group`.
     pub fn prunes(&self, group: &sdf_dsl::program::group::Group) -> bool {
         let from = match group.restarts() {
@@ -225,6 +233,18 @@ impl Gpu {
             true if groups.iter().all(|g| self.prune_from.prunes(g)) => Cow::Borrowed(program),
             true => Cow::Owned(program.with_groups_where(|g| self.prune_from.prunes(g))),
         }
+    }
+
+    /// The fewest members of a group that this GPU's kernels prune.
+    pub fn prune_from(&self) -> PruneFrom {
+        self.prune_from
+    }
+
+    /// Prunes groups from `prune_from` members on, instead of the adapter's default
+    /// ([`GPU_PRUNE_FROM`] or [`CPU_ADAPTER_PRUNE_FROM`]): for comparisons, since pruned and
+    /// unpruned pictures are the same.
+    pub fn set_prune_from(&mut self, prune_from: PruneFrom) {
+        self.prune_from = prune_from;
     }
 
     /// The wgpu device, to draw around the renderer's frames (a window's own passes).
