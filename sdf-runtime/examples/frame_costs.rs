@@ -67,7 +67,7 @@ fn main() {
     );
     // The frame path's fixed cost: every pixel written, nothing marched.
     let floor = (
-        "    let pixel = render_pixel(px);\n    add_costs(pixel.evaluations, pixel.primitive_evaluations);\n    picture[i] = texel(pixel);",
+        "    let pixel = render_pixel(px);\n    add_costs(pixel.evaluations, pixel.primitive_evaluations);\n    if frame.count != 0u && pixel.loops_cut != 0u {\n        atomicAdd(&sums[SUM_LOOPS_CUT], 1u);\n    }\n    picture[i] = texel(pixel);",
         "    picture[i] = 0xff000000u;",
     );
     // The anchor's loop bounds as constants, not read from the frame uniform.
@@ -85,13 +85,13 @@ fn main() {
             "var<workgroup> tile_t: f32;\n\n@compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y)\nfn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) lane: u32) {\n    if lane == 0u {\n        let start = tile_start((frame.tile_origin + id.xy) / PREPASS_TILE);\n        tile_t = start.t;\n        add_costs(start.evaluations, start.primitive_evaluations);\n    }\n    workgroupBarrier();\n",
         ),
         (
-            "    if frame.prepass == 0u {\n        return 0.0;\n    }\n    let tile = px / PREPASS_TILE;\n    return starts[tile.y * tiles_across() + tile.x].t;",
+            "    if frame.prepass == 0u {\n        return 0.0;\n    }\n    let tile = px / PREPASS_TILE;\n    return max(starts[tile.y * tiles_across() + tile.x].t, 0.0);",
             "    return tile_t;",
         ),
     ];
     let starts_ignored = (
-        "return starts[tile.y * tiles_across() + tile.x].t;",
-        "return min(starts[tile.y * tiles_across() + tile.x].t, 0.0);",
+        "return max(starts[tile.y * tiles_across() + tile.x].t, 0.0);",
+        "return min(max(starts[tile.y * tiles_across() + tile.x].t, 0.0), 0.0);",
     );
     for (name, source) in sdf_runtime::STANDARD_SET {
         if only.as_deref().is_some_and(|o| o != name) {

@@ -25,6 +25,8 @@ struct Frame {
     pass_kind: u32,
     // 1 where the picture stage sums the frame's evaluations and primitive evaluations.
     count: u32,
+    // 1 where `loops_cut` watches for loops the driver cut (CPU adapters), else 0.
+    probe_loops: u32,
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -37,8 +39,12 @@ var<private> evaluations: u32;
 // of a SIMD vector of invocations once their loops have iterated 65,535 times in all (its
 // LP_MAX_TGSI_LOOP_ITERATIONS), which a long walk of a big group can reach. A loop whose trip
 // count the compiler cannot know (`min(max_steps, 2)`, 2 but for a budget of 1 step) then
-// runs short. Called last, it sees whether any loop before it was cut.
+// runs short. Called last, it sees whether any loop before it was cut. Only where
+// `frame.probe_loops` asks: a GPU has no such limit and skips it.
 fn loops_cut() -> u32 {
+    if frame.probe_loops == 0u {
+        return 0u;
+    }
     let want = min(frame.max_steps, 2u);
     var ran = 0u;
     for (var i = 0u; i < want; i++) {

@@ -49,7 +49,10 @@ pub struct Frame {
     pub pass_kind: u32,
     /// 1 where the picture stage sums the frame's costs (its binding 3 after the depth range).
     pub count: u32,
-    _pad: [u32; 3],
+    /// 1 where the kernel watches for loops its driver cut (`loops_cut`): on CPU adapters,
+    /// whose llvmpipe has a loop limit; a GPU skips the probe.
+    pub probe_loops: u32,
+    _pad: [u32; 2],
 }
 
 impl Frame {
@@ -73,7 +76,8 @@ impl Frame {
             prepass: marching.prepass as u32,
             pass_kind: 0,
             count: 0,
-            _pad: [0; 3],
+            probe_loops: 0,
+            _pad: [0; 2],
         }
     }
 }
@@ -317,6 +321,7 @@ mod tests {
             prepass,
             pass_kind,
             count,
+            probe_loops,
         })
     }
 

@@ -347,6 +347,7 @@ pub(super) fn write_slots(gpu: &Gpu, frame: &Prepared, view: &View) {
     let slot = |tile, pass: Pass| {
         let mut f = Frame::new(view, &frame.marching, tile);
         (f.picture, f.pass_kind, f.count) = (picture, pass as u32, frame.count as u32);
+        f.probe_loops = gpu.probe_loops as u32;
         f
     };
     let mut bytes = vec![0u8; target.slots.size() as usize];

@@ -26,12 +26,15 @@ pub const CPU_ADAPTER_PRUNE_FROM: PruneFrom = PruneFrom {
     union: 4096,
     smooth_union: 512,
 };
-/// The fewest members of a group that a GPU's kernels prune: a guess, not yet measured on a
-/// GPU, that a walk of a tree gains nothing over a handful of primitives in straight-line
-/// code.
+/// The fewest members of a group that a GPU's kernels prune: where the frames cross on an
+/// H100 (1920 x 1080, the default method, warm picture-pass timestamps, pruned against
+/// unpruned). Grids (`scripts/grid N`) of 30, 100, 200, 300 and 1,000 took 1.27, 2.32, 3.44,
+/// 3.35 and 4.92 ms pruned against 0.30, 1.02, 2.79, 5.04 and 66.6 ms unpruned; molecules
+/// (`scripts/molecule N 3`) of 30, 100, 300 and 600 atoms 3.29, 10.5, 14.6 and 20.7 ms
+/// against 0.23, 1.17, 10.9 and 35.6 ms (and 0.7 s against 14.7 s to create the pipeline).
 pub const GPU_PRUNE_FROM: PruneFrom = PruneFrom {
-    union: 16,
-    smooth_union: 16,
+    union: 256,
+    smooth_union: 512,
 };
 
 /// The fewest members of a group, by how it combines them, that a device's kernels prune.
@@ -120,6 +123,8 @@ pub struct Gpu {
     timestamps: bool,
     /// The fewest members of a group its kernels prune ([`Gpu::kernel_program`]).
     prune_from: PruneFrom,
+    /// Whether its kernels watch for loops the driver cut (a CPU adapter: llvmpipe's limit).
+    probe_loops: bool,
     /// The largest storage binding (and buffer) the device allows.
     binding_limit: u64,
     lost: Arc<Mutex<Option<String>>>,
@@ -208,6 +213,7 @@ impl Gpu {
                 wgpu::DeviceType::Cpu => CPU_ADAPTER_PRUNE_FROM,
                 _ => GPU_PRUNE_FROM,
             },
+            probe_loops: info.device_type == wgpu::DeviceType::Cpu,
             binding_limit,
             lost,
             uncaptured,
