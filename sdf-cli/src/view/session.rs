@@ -320,6 +320,9 @@ impl Session {
         if !s.prune {
             words.push("--no-prune".into());
         }
+        if let Some(n) = self.common.prune_from {
+            words.push(format!("--prune-from {n}"));
+        }
         if s.max_steps != d.max_steps {
             words.push(format!("--max-steps {}", s.max_steps));
         }
@@ -405,7 +408,8 @@ mod tests {
     fn session(path: &str) -> Session {
         let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(path);
         let (name, scene, program) = load(Some(&path)).expect("the example loads");
-        let common = RenderLine::parse_from(["render", "--view", "shaded"]).common;
+        let common =
+            RenderLine::parse_from(["render", "--view", "shaded", "--prune-from", "8"]).common;
         Session::new(name, Some(path), scene, program, &common, ViewKind::Shaded).expect("a view")
     }
 
@@ -433,6 +437,7 @@ mod tests {
         let mut view = parsed.common.view(&s.scene, &s.program).expect("a view");
         view.lighting.shading = parsed.view.shading();
         assert_eq!(view, s.drawn_view(), "{line}");
+        assert_eq!(parsed.common.prune_from, Some(8), "{line}");
         assert_ne!(view.camera, s.home, "the camera moved");
         assert_ne!(
             view.params[0],
