@@ -112,9 +112,9 @@ impl Stats {
         if self.loops_cut > 0 {
             eprintln!(
                 "stats:   warning: the driver ended the loops of {} pixels early, so they are wrong \
-                 (llvmpipe stops every loop of 8 invocations after 65,535 iterations in all, \
-                 which long walks of big pruned groups or a large step budget reach)",
-                self.loops_cut
+                 ({}, which long walks of big pruned groups or a large step budget reach)",
+                self.loops_cut,
+                sdf_runtime::gpu::LOOP_LIMIT
             );
         }
         if let Some(path) = json {

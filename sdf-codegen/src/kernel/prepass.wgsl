@@ -76,9 +76,13 @@ fn ray_start(px: vec2<u32>) -> f32 {
 }
 //#if batch
 
-// 1 where the driver cut the loops of the cone of pixel `px`'s tile, else 0.
+// 1 where the driver cut the loops of the cone of pixel `px`'s tile, else 0 (only where
+// `loops_cut` watches: a GPU reads nothing more).
 fn tile_cut(px: vec2<u32>) -> u32 {
+    if frame.probe_loops == 0u || frame.prepass == 0u {
+        return 0u;
+    }
     let tile = px / PREPASS_TILE;
-    return select(0u, 1u, frame.prepass != 0u && starts[tile.y * tiles_across() + tile.x].t < 0.0);
+    return select(0u, 1u, starts[tile.y * tiles_across() + tile.x].t < 0.0);
 }
 //#endif

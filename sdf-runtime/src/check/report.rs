@@ -245,8 +245,9 @@ impl Report {
         );
         if self.loop_limit > 0 {
             s.push_str(&format!(
-                "  warning: the driver ended the loops of {} disagreeing pixels early, so the GPU's picture is wrong there (llvmpipe stops every loop of 8 invocations after 65,535 iterations in all)\n",
-                self.loop_limit
+                "  warning: the driver ended the loops of {} disagreeing pixels early, so the GPU's picture is wrong there ({})\n",
+                self.loop_limit,
+                crate::gpu::LOOP_LIMIT
             ));
         }
         for m in self.mismatches.iter().filter(|m| !m.category.explained()) {

@@ -37,6 +37,10 @@ pub const GPU_PRUNE_FROM: PruneFrom = PruneFrom {
     smooth_union: 512,
 };
 
+/// Why a driver cuts a kernel's loops, for the warnings that name it (`Render::loops_cut`).
+pub const LOOP_LIMIT: &str =
+    "llvmpipe stops every loop of 8 invocations after 65,535 iterations in all";
+
 /// The fewest members of a group, by how it combines them, that a device's kernels prune.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PruneFrom {
@@ -239,11 +243,6 @@ impl Gpu {
             true if groups.iter().all(|g| self.prune_from.prunes(g)) => Cow::Borrowed(program),
             true => Cow::Owned(program.with_groups_where(|g| self.prune_from.prunes(g))),
         }
-    }
-
-    /// The fewest members of a group that this GPU's kernels prune.
-    pub fn prune_from(&self) -> PruneFrom {
-        self.prune_from
     }
 
     /// Prunes groups from `prune_from` members on, instead of the adapter's default
