@@ -98,8 +98,10 @@ fn frame_path(gpu: &Gpu, a: &Args) -> Vec<serde_json::Value> {
             ..View::sized(w, h)
         };
         view.settings.method = Method::Sphere;
+        // Pruned where this adapter prunes, as `sdf render` and the window draw it.
+        let program = gpu.kernel_program(program, true);
         let renderer = || {
-            gpu.renderer(program, &Lighting::default(), Method::Sphere)
+            gpu.renderer(&program, &Lighting::default(), Method::Sphere)
                 .expect("the kernel compiles")
         };
         let hand = gpu
@@ -154,7 +156,8 @@ fn methods(gpu: &Gpu, a: &Args) -> Vec<serde_json::Value> {
     ];
     let mut rows = Vec::new();
     for (name, source) in sdf_runtime::STANDARD_SET {
-        let (scene, program) = lower(source);
+        let (scene, lowered) = lower(source);
+        let program = gpu.kernel_program(&lowered, true);
         let mut runs: Vec<Run> = variants
             .iter()
             .map(|&(_, method, prepass)| {

@@ -98,7 +98,9 @@ fn main() {
             continue;
         }
         let scene = sdf_runtime::dsl::parse_scene(source).expect("parses");
-        let program = sdf_runtime::dsl::lower(&scene.shape).expect("lowers");
+        // Pruned where this adapter prunes, as `sdf render` and the window draw it.
+        let lowered = sdf_runtime::dsl::lower(&scene.shape).expect("lowers");
+        let program = gpu.kernel_program(&lowered, true);
         let lighting = Lighting::default();
         let emit = |method| {
             let options = KernelOptions {

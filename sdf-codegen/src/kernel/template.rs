@@ -361,7 +361,7 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
     if let Some((group, binding)) = scene.table.as_ref().and_then(|t| t.binding) {
         writeln!(
             h,
-            "// @group({group}) @binding({binding}) var<storage, read> scene_table: array<f32>: the\n\
+            "// @group({group}) @binding({binding}) var<storage, read> scene_table: array<vec4<f32>>: the\n\
              //   scene's table ({} numbers: its groups' members and bounds, as the runtime fills it).",
             scene.table.as_ref().map_or(0, |t| t.data.len())
         )

@@ -9,10 +9,13 @@
 //! where `sdf_grad` is asked for) that walks its tree of bounds from the table, nearest first for a union and in source order for
 //! a smooth union (by the shell walk where its members allow restarts), as
 //! `sdf_dsl::program::group` describes, and calls each member's form. The
-//! table is one `array<f32>`: for each group its nodes (ten numbers each: the box's corners,
-//! the growth, the margin, negative where the field is not exact, the children or the leaf's
-//! members), the members of its leaves, each member's form and table offset, the members'
-//! constants, and its unbounded members.
+//! table is one array of numbers, in rows of four (`vec4<f32>` in a storage buffer), so that
+//! a bound is two loads: for each group its members' constants, an entry per member (its
+//! number, form and constants' offset) in the order of the tree's leaves and then of its
+//! unbounded members, and its nodes (`bound_rows`: the box's corners, the growth, the margin,
+//! negative where the field is not exact, and the corners' largest magnitude). A union's
+//! inner node holds both children's bounds, so that its walk reads them in one round of
+//! loads and goes on to the nearer child without a trip through its stack.
 //! Whole numbers are stored exactly as f32 (below 2^24).
 //!
 //! The bound tests run in f32 here and in f64 on the CPU: both are lower bounds, with margins
@@ -35,8 +38,6 @@ use super::{Printer, UniformLayout, literal};
 
 /// The text for numbers no field reaches: WGSL has no infinity.
 const HUGE: &str = "3.0e38";
-/// Numbers of a node in the table.
-const NODE: usize = 10;
 
 /// The groups' functions and the scene's table.
 pub(crate) struct Groups {
@@ -129,37 +130,46 @@ pub(crate) fn print(
         }
         any = true;
         let name = format!("{p}sdf_g{g}");
-        // The members: their forms and the constants those read.
-        let member_base = data.len();
-        data.resize(member_base + 2 * group.members.len(), 0.0);
+        // The members' constants, then (in rows of four numbers) an entry per member in the
+        // order of the tree's leaves and of the unbounded members, then the nodes.
+        let mut entries = Vec::with_capacity(group.members.len());
         for (m, (form, constants)) in members[g].iter().enumerate() {
-            data[member_base + 2 * m] = *form as f32;
-            data[member_base + 2 * m + 1] = data.len() as f32;
+            entries.push([m as f32, *form as f32, data.len() as f32, 0.0]);
             let read = shared[*form as usize].iter().zip(constants);
             data.extend(read.filter(|(s, _)| s.is_none()).map(|(_, &c)| c));
         }
+        data.resize(data.len().next_multiple_of(4), 0.0);
         let mut group_forms: Vec<u32> = members[g].iter().map(|(form, _)| *form).collect();
         group_forms.sort_unstable();
         group_forms.dedup();
-        let nodes = data.len();
-        for node in &group.nodes {
-            push_node(&mut data, &node.bound, node.kind);
+        let row = |data: &Vec<f32>| data.len() / 4;
+        let order = row(&data);
+        data.extend(group.order.iter().flat_map(|&m| entries[m as usize]));
+        let unbounded = row(&data);
+        data.extend(group.unbounded.iter().flat_map(|&m| entries[m as usize]));
+        let nodes = row(&data);
+        match group.combine {
+            Combine::Union => push_union_nodes(&mut data, &group.nodes),
+            Combine::SmoothUnion { .. } => {
+                for node in &group.nodes {
+                    push_node(&mut data, &node.bound, node.kind);
+                }
+            }
         }
-        let order = data.len();
-        data.extend(group.order.iter().map(|&m| m as f32));
-        let unbounded = data.len();
-        data.extend(group.unbounded.iter().map(|&m| m as f32));
         let layout = Layout {
             table,
-            stack: depth(&group.nodes, 0) + 1,
-            members: member_base,
+            stack: match group.combine {
+                Combine::Union => depth(&group.nodes, 0).max(1),
+                Combine::SmoothUnion { .. } => depth(&group.nodes, 0) + 1,
+            },
             nodes,
+            tree: !group.nodes.is_empty(),
             order,
             unbounded,
             unbounded_len: group.unbounded.len(),
         };
         let variants = Variants::new(&sample, gradient);
-        write_dispatch(&mut out, p, &name, &variants, &layout, &group_forms);
+        write_dispatch(&mut out, p, &name, &variants, &group_forms);
         match &group.combine {
             Combine::Union => write_union(&mut out, &name, &variants, p, &layout),
             Combine::SmoothUnion { k, link } => {
@@ -186,15 +196,19 @@ pub(crate) fn print(
     }
 }
 
-/// Where a group's parts lie in the table.
+/// Where a group's parts lie in the table, in rows of four numbers.
 struct Layout<'a> {
     table: &'a str,
-    /// The most nodes a walk of the tree holds at once: its depth and one (a walk pops one
-    /// node and pushes two). WGSL zeroes a function's arrays at every call, so they are no
-    /// longer than that.
+    /// The most nodes a walk holds on its stack at once: a union's walk goes on to the nearer
+    /// child and pushes the other, so the tree's inner levels (at least one); a smooth
+    /// union's pops one node and pushes two, so one more. WGSL zeroes a function's arrays at
+    /// every call, so they are no longer than that.
     stack: usize,
-    members: usize,
+    /// The tree's first row (a union's root, then its inner nodes; a smooth union's nodes).
     nodes: usize,
+    /// Whether the tree has nodes (a group may hold only unbounded members).
+    tree: bool,
+    /// The members' entries in the order of the leaves, then the unbounded members'.
     order: usize,
     unbounded: usize,
     unbounded_len: usize,
@@ -451,44 +465,99 @@ fn up(v: f64) -> f32 {
     if (f as f64) < v { f.next_up() } else { f }
 }
 
-fn push_node(data: &mut Vec<f32>, bound: &Bound, kind: NodeKind) {
-    let mut node = [0.0f32; NODE];
+/// A bound in the table: two rows, its box's lower corner and the growth (negative where
+/// the bound is unbounded), its upper corner and the margin (negative where the field is
+/// not exact); and the largest magnitude of the corners' coordinates, which the margin's
+/// term needs (`Bound::lower`), stored so that the walk does not compute it per test.
+fn bound_rows(bound: &Bound) -> ([f32; 8], f32) {
+    let mut rows = [0.0f32; 8];
     match bound.aabb() {
         Some(b) if b.min.is_finite() && b.max.is_finite() => {
             for i in 0..3 {
-                node[i] = down(b.min[i]);
-                node[3 + i] = up(b.max[i]);
+                rows[i] = down(b.min[i]);
+                rows[4 + i] = up(b.max[i]);
             }
-            node[6] = down(bound.growth());
-            // The margin, negative where the field is not exact.
+            rows[3] = down(bound.growth());
             let margin = up(bound.margin());
-            node[7] = if bound.exact() { margin } else { -margin };
+            rows[7] = if bound.exact() { margin } else { -margin };
         }
-        _ => node[6] = -1.0,
+        _ => rows[3] = -1.0,
     }
-    (node[8], node[9]) = match kind {
+    let magnitude = rows[..3]
+        .iter()
+        .chain(&rows[4..7])
+        .fold(0.0f32, |m, v| m.max(v.abs()));
+    (rows, magnitude)
+}
+
+/// A smooth union's node: its bound, then a row of the magnitude and its children (or the
+/// leaf's first member and its length, negated).
+fn push_node(data: &mut Vec<f32>, bound: &Bound, kind: NodeKind) {
+    let (rows, magnitude) = bound_rows(bound);
+    let (a, c) = match kind {
         NodeKind::Inner(a, b) => (a as f32, b as f32),
         NodeKind::Leaf { first, len } => (first as f32, -(len as f32)),
     };
-    data.extend(node);
+    data.extend(rows);
+    data.extend([magnitude, a, c, 0.0]);
 }
 
-/// `{p}group_lower(n, q)`: the lower bound of node `n` (its table offset) at `q`, as
-/// `Bound::lower` computes it.
+/// Rows of a union's inner node: both children's bounds (so that one node's loads serve both
+/// tests), then a row of their magnitudes and references.
+const UNION_NODE: usize = 5;
+
+/// How a leaf's reference packs its first member and length (`-(first * 8 + len)`): leaves
+/// hold at most `LEAF_MEMBERS` members.
+const LEAF_SHIFT: u32 = 3;
+const _: () = assert!(sdf_dsl::program::group::LEAF_MEMBERS < 1 << LEAF_SHIFT);
+
+/// A union's tree: the root's bound and reference (three rows), then each inner node's
+/// children (`UNION_NODE` rows). A reference is an inner node's number, or a leaf's members
+/// packed as a negative number (`LEAF_SHIFT`).
+fn push_union_nodes(data: &mut Vec<f32>, nodes: &[sdf_dsl::program::group::Node]) {
+    let Some(root) = nodes.first() else { return };
+    let mut inner = vec![0u32; nodes.len()];
+    let mut next = 0;
+    for (n, node) in nodes.iter().enumerate() {
+        if let NodeKind::Inner(..) = node.kind {
+            inner[n] = next;
+            next += 1;
+        }
+    }
+    let reference = |n: u32| match nodes[n as usize].kind {
+        NodeKind::Inner(..) => inner[n as usize] as f32,
+        NodeKind::Leaf { first, len } => -(((first << LEAF_SHIFT) + len) as f32),
+    };
+    let (rows, magnitude) = bound_rows(&root.bound);
+    data.extend(rows);
+    data.extend([magnitude, reference(0), 0.0, 0.0]);
+    for node in nodes {
+        if let NodeKind::Inner(a, c) = node.kind {
+            let (rows_a, magnitude_a) = bound_rows(&nodes[a as usize].bound);
+            let (rows_c, magnitude_c) = bound_rows(&nodes[c as usize].bound);
+            data.extend(rows_a);
+            data.extend(rows_c);
+            data.extend([magnitude_a, magnitude_c, reference(a), reference(c)]);
+        }
+    }
+}
+
+/// `{p}group_bound(lg, hm, magnitude, q, qm)`: the lower bound at `q` of a bound of the table
+/// (`bound_rows`; `qm` is the largest magnitude of `q`'s coordinates), as `Bound::lower`
+/// computes it; and `{p}group_node_bound(n, q, qm)`, that of a smooth union's node at row
+/// `n`.
 fn write_lower(out: &mut String, p: &str, t: &str, counter: Option<&str>) {
     let count = counting(counter.map(|c| (c, 1)));
     writeln!(
         out,
-        "fn {p}group_lower(n: u32, q: vec3<f32>) -> f32 {{
-{count}    let growth = {t}(n + 6u);
+        "fn {p}group_bound(lg: vec4<f32>, hm: vec4<f32>, magnitude: f32, q: vec3<f32>, qm: f32) -> f32 {{
+{count}    let growth = lg.w;
     if growth <= 0.0 {{
         return -{HUGE};
     }}
-    let lo = vec3<f32>({t}(n), {t}(n + 1u), {t}(n + 2u));
-    let hi = vec3<f32>({t}(n + 3u), {t}(n + 4u), {t}(n + 5u));
-    let beyond = max(lo - q, q - hi);
+    let beyond = max(lg.xyz - q, q - hm.xyz);
     let outside = length(max(beyond, vec3<f32>(0.0)));
-    let margin = {t}(n + 7u);
+    let margin = hm.w;
     var real = growth * outside;
     if outside <= 0.0 {{
         if margin < 0.0 {{
@@ -496,34 +565,28 @@ fn write_lower(out: &mut String, p: &str, t: &str, counter: Option<&str>) {
         }}
         real = max(beyond.x, max(beyond.y, beyond.z));
     }}
-    let m = max(max(abs(q), abs(lo)), abs(hi));
-    return real - abs(margin) * (1.0 + max(m.x, max(m.y, m.z)));
+    return real - abs(margin) * (1.0 + max(qm, magnitude));
+}}
+
+fn {p}group_node_bound(n: u32, q: vec3<f32>, qm: f32) -> f32 {{
+    return {p}group_bound({t}4(n), {t}4(n + 1u), {t}4(n + 2u).x, q, qm);
 }}
 "
     )
     .unwrap();
 }
 
-/// `{name}_member(p, m)`, `{name}_member_d(p, m)` (and `_g`): member `m` by its form.
-fn write_dispatch(
-    out: &mut String,
-    prefix: &str,
-    name: &str,
-    variants: &Variants,
-    layout: &Layout,
-    forms: &[u32],
-) {
-    let t = layout.table;
+/// `{name}_member(p, entry)`, `{name}_member_d(p, entry)` (and `_g`): the member of an
+/// entry of the table (its number, form and constants' offset) by its form.
+fn write_dispatch(out: &mut String, prefix: &str, name: &str, variants: &Variants, forms: &[u32]) {
     for v in &variants.0 {
         let (suffix, ty) = (v.suffix, &v.ty);
         let none = (v.of)(ty, "0.0");
         writeln!(
             out,
-            "fn {name}_member{suffix}(p: vec3<f32>, m: u32) -> {ty} {{
-    let form = u32({t}({}u + 2u * m));
-    let b = u32({t}({}u + 2u * m + 1u));
-    switch form {{",
-            layout.members, layout.members
+            "fn {name}_member{suffix}(p: vec3<f32>, entry: vec4<f32>) -> {ty} {{
+    let b = u32(entry.z);
+    switch u32(entry.y) {{"
         )
         .unwrap();
         for f in forms {
@@ -541,80 +604,91 @@ fn write_dispatch(
     }
 }
 
-/// The union's walk, nearest subtree first, the earlier member on ties.
+/// The union's walk, nearest subtree first, the earlier member on ties. It goes on to the
+/// nearer child at once and pushes the other, which visits the nodes in the order of the
+/// CPU's walk (push both, the nearer last, pop).
 fn write_union(out: &mut String, name: &str, variants: &Variants, p: &str, l: &Layout) {
     let t = l.table;
     for v in &variants.0 {
         let (suffix, ty) = (v.suffix, &v.ty);
         let (get, best_d) = ((v.distance)("s"), (v.distance)("best"));
         let best_init = (v.of)(ty, HUGE);
+        let evaluate = |entry: &str, indent: &str| {
+            format!(
+                "{indent}let e = {entry};
+{indent}let m = u32(e.x);
+{indent}let s = {name}_member{suffix}(p, e);
+{indent}if {get} < {best_d} || ({get} == {best_d} && m < best_m) {{
+{indent}    best = s;
+{indent}    best_m = m;
+{indent}}}
+"
+            )
+        };
         writeln!(
             out,
             "fn {name}{suffix}(p: vec3<f32>, q: vec3<f32>) -> {ty} {{
     var best = {best_init};
     var best_m = 4294967295u;
     for (var i = 0u; i < {ub_len}u; i++) {{
-        let m = u32({t}({ub}u + i));
-        let s = {name}_member{suffix}(p, m);
-        if {get} < {best_d} || ({get} == {best_d} && m < best_m) {{
-            best = s;
-            best_m = m;
-        }}
-    }}
-    var stack: array<u32, {stack}>;
+{unbounded}    }}",
+            ub_len = l.unbounded_len,
+            unbounded = evaluate(&format!("{t}4({}u + i)", l.unbounded), "        "),
+        )
+        .unwrap();
+        if l.tree {
+            writeln!(
+                out,
+                "    let qm = max(abs(q.x), max(abs(q.y), abs(q.z)));
+    var stack: array<f32, {stack}>;
     var bounds: array<f32, {stack}>;
-    stack[0] = 0u;
-    bounds[0] = {p}group_lower({nodes}u, q);
-    var top = {roots}u;
+    var top = 0u;
+    var node = {t}4({root}u + 2u).y;
+    var bound = {p}group_node_bound({root}u, q, qm);
     loop {{
+        if best_m == 4294967295u || !(bound > {best_d}) {{
+            if node < 0.0 {{
+                let leaf = u32(-node);
+                let first = {order}u + (leaf >> {LEAF_SHIFT}u);
+                for (var i = 0u; i < (leaf & {mask}u); i++) {{
+{leaf}                }}
+            }} else {{
+                let n = {inner}u + {UNION_NODE}u * u32(node);
+                let refs = {t}4(n + 4u);
+                let la = {p}group_bound({t}4(n), {t}4(n + 1u), refs.x, q, qm);
+                let lc = {p}group_bound({t}4(n + 2u), {t}4(n + 3u), refs.y, q, qm);
+                if la <= lc {{
+                    stack[top] = refs.w;
+                    bounds[top] = lc;
+                    node = refs.z;
+                    bound = la;
+                }} else {{
+                    stack[top] = refs.z;
+                    bounds[top] = la;
+                    node = refs.w;
+                    bound = lc;
+                }}
+                top += 1u;
+                continue;
+            }}
+        }}
         if top == 0u {{
             break;
         }}
         top -= 1u;
-        if best_m != 4294967295u && bounds[top] > {best_d} {{
-            continue;
-        }}
-        let n = {nodes}u + {NODE}u * stack[top];
-        let a = {t}(n + 8u);
-        let c = {t}(n + 9u);
-        if c < 0.0 {{
-            let first = {order}u + u32(a);
-            for (var i = 0u; i < u32(-c); i++) {{
-                let m = u32({t}(first + i));
-                let s = {name}_member{suffix}(p, m);
-                if {get} < {best_d} || ({get} == {best_d} && m < best_m) {{
-                    best = s;
-                    best_m = m;
-                }}
-            }}
-        }} else {{
-            let la = {p}group_lower({nodes}u + {NODE}u * u32(a), q);
-            let lc = {p}group_lower({nodes}u + {NODE}u * u32(c), q);
-            if la <= lc {{
-                stack[top] = u32(c);
-                bounds[top] = lc;
-                stack[top + 1u] = u32(a);
-                bounds[top + 1u] = la;
-            }} else {{
-                stack[top] = u32(a);
-                bounds[top] = la;
-                stack[top + 1u] = u32(c);
-                bounds[top + 1u] = lc;
-            }}
-            top += 2u;
-        }}
-    }}
-    return best;
-}}
-",
-            ub_len = l.unbounded_len,
-            stack = l.stack,
-            ub = l.unbounded,
-            nodes = l.nodes,
-            order = l.order,
-            roots = (l.order > l.nodes) as u32,
-        )
-        .unwrap();
+        node = stack[top];
+        bound = bounds[top];
+    }}",
+                stack = l.stack,
+                root = l.nodes,
+                inner = l.nodes + 3,
+                order = l.order,
+                mask = (1u32 << LEAF_SHIFT) - 1,
+                leaf = evaluate(&format!("{t}4(first + i)"), "                    "),
+            )
+            .unwrap();
+        }
+        writeln!(out, "    return best;\n}}\n").unwrap();
     }
 }
 
@@ -730,17 +804,18 @@ fn write_shell(out: &mut String, name: &str, p: &str, l: &Layout) {
     let t = l.table;
     writeln!(
         out,
-        "fn {name}_shell(q: vec3<f32>) -> f32 {{
+        "fn {name}_shell(q: vec3<f32>, qm: f32) -> f32 {{
     var n = {nodes}u;
-    var bound = {p}group_lower(n, q);
+    var bound = {p}group_node_bound(n, q, qm);
     loop {{
-        if {t}(n + 9u) < 0.0 {{
+        let r = {t}4(n + 2u);
+        if r.z < 0.0 {{
             break;
         }}
-        let a = {nodes}u + {NODE}u * u32({t}(n + 8u));
-        let c = {nodes}u + {NODE}u * u32({t}(n + 9u));
-        let la = {p}group_lower(a, q);
-        let lc = {p}group_lower(c, q);
+        let a = {nodes}u + 3u * u32(r.y);
+        let c = {nodes}u + 3u * u32(r.z);
+        let la = {p}group_node_bound(a, q, qm);
+        let lc = {p}group_node_bound(c, q, qm);
         if la <= lc {{
             n = a;
             bound = la;
@@ -776,7 +851,7 @@ fn write_smooth(
         Some(r) => {
             write_shell(out, name, p, l);
             (
-                format!("    let near = {name}_shell(q);\n"),
+                format!("    let near = {name}_shell(q, qm);\n"),
                 format!("near + {}", literal(r.shell)),
                 format!("near + {}", literal(r.wider)),
                 format!(
@@ -797,6 +872,7 @@ fn write_smooth(
             out,
             "fn {name}{suffix}(p: vec3<f32>, q: vec3<f32>) -> {ty} {{
     var acc = {init};
+    let qm = max(abs(q.x), max(abs(q.y), abs(q.z)));
     // 0: nothing folded; 1: only the lower bound `lo` of the value known; 2: `acc` known.
     var state = 0u;
 {near}    var threshold = {first};
@@ -813,10 +889,10 @@ fn write_smooth(
                 break;
             }}
             top -= 1u;
-            let n = {nodes}u + {NODE}u * stack[top];
+            let n = {nodes}u + 3u * stack[top];
             var bound = -{HUGE};
             if state != 0u || threshold < {HUGE} {{
-                bound = {p}group_lower(n, q);
+                bound = {p}group_node_bound(n, q, qm);
             }}
             if state == 2u && bound - {acc_d} >= {skip} {{
                 continue;
@@ -830,12 +906,13 @@ fn write_smooth(
                 state = 1u;
                 continue;
             }}
-            let a = {t}(n + 8u);
-            let c = {t}(n + 9u);
+            let r = {t}4(n + 2u);
+            let a = r.y;
+            let c = r.z;
             if c < 0.0 {{
                 let first = {order}u + u32(a);
                 for (var i = 0u; i < u32(-c); i++) {{
-                    let s = {name}_member{suffix}(p, u32({t}(first + i)));
+                    let s = {name}_member{suffix}(p, {t}4(first + i));
                     if state == 2u {{
                         acc = {link};
                     }} else if state == 0u || {s_d} <= lo - restart_from {{

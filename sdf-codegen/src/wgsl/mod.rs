@@ -53,7 +53,8 @@ pub enum TableBinding {
     /// self-contained (drivers may copy it per invocation: for correctness, not speed).
     #[default]
     Const,
-    /// `var<storage, read> {prefix}table: array<f32>` at this group and binding.
+    /// `var<storage, read> {prefix}table: array<vec4<f32>>` at this group and binding (four numbers a
+    /// row, so that the walks read a bound in two loads).
     Storage { group: u32, binding: u32 },
 }
 
@@ -228,7 +229,9 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
                 writeln!(
                     src,
                     "const {table_name} = array<array<f32, {row}>, {}>({});\n\n\
-                     fn {table_at}(i: u32) -> f32 {{\n    return {table_name}[i / {row}u][i % {row}u];\n}}\n",
+                     fn {table_at}(i: u32) -> f32 {{\n    return {table_name}[i / {row}u][i % {row}u];\n}}\n\n\
+                     fn {table_at}4(i: u32) -> vec4<f32> {{\n    \
+                     return vec4<f32>({table_at}(4u * i), {table_at}(4u * i + 1u), {table_at}(4u * i + 2u), {table_at}(4u * i + 3u));\n}}\n",
                     rows.len(),
                     rows.join(",\n")
                 )
@@ -238,8 +241,9 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
             TableBinding::Storage { group, binding } => {
                 writeln!(
                     src,
-                    "@group({group}) @binding({binding}) var<storage, read> {table_name}: array<f32>;\n\n\
-                     fn {table_at}(i: u32) -> f32 {{\n    return {table_name}[i];\n}}\n"
+                    "@group({group}) @binding({binding}) var<storage, read> {table_name}: array<vec4<f32>>;\n\n\
+                     fn {table_at}(i: u32) -> f32 {{\n    return {table_name}[i >> 2u][i & 3u];\n}}\n\n\
+                     fn {table_at}4(i: u32) -> vec4<f32> {{\n    return {table_name}[i];\n}}\n"
                 )
                 .unwrap();
                 Some((group, binding))
