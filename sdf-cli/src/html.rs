@@ -46,6 +46,15 @@ pub fn page(name: &str, fragment: &Kernel, view: &View, marching: &Marching) -> 
         .replace("{width}", &view.width.to_string())
         .replace("{height}", &view.height.to_string())
         .replace("{frame}", &frame)
+        .replace(
+            "{look_at}",
+            &view
+                .camera
+                .look_at
+                .to_array()
+                .map(|v| format!("{v:?}"))
+                .join(", "),
+        )
         .replace("{params}", &params)
         .replace("{wgsl}", &wgsl.replace("</", "<\\/"))
 }

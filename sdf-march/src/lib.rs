@@ -29,7 +29,7 @@ pub use picture::Picture;
 pub use render::{Field, Tapes, pixel, render, render_with_progress, trace, trace_pixel};
 pub use settings::{MAX_SIDE, MAX_STEPS, MarchSettings, Marching, Method};
 pub use shade::{Lighting, NormalMethod, Shading, Shadows};
-pub use view::{View, ViewError, default_light, pixel_uv, ray_dir};
+pub use view::{View, ViewError, camera_basis, default_light, pixel_uv, ray_dir};
 
 /// The constants the shading pins; the GPU kernel prints these same values.
 pub mod constants {

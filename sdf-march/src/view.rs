@@ -167,10 +167,18 @@ pub fn pixel_uv<F: Float>(x: u32, y: u32, width: u32, height: u32) -> [F; 2] {
 
 /// The chapter's `getRayDir`.
 pub fn ray_dir<F: Float>(uv: [F; 2], camera: &Camera) -> F::V3 {
+    let [right, up, forward] = camera_basis::<F>(camera);
+    F::normalize(right * uv[0] + up * uv[1] + forward * F::of(camera.zoom))
+}
+
+/// The camera's right, up and forward directions, as `getRayDir` computes them for every
+/// ray: the same for all of a frame's rays, so the GPU kernels read them (computed here in
+/// f32) from their frame uniform.
+pub fn camera_basis<F: Float>(camera: &Camera) -> [F::V3; 3] {
     let position = F::from_vec3(camera.position);
     let forward = F::normalize(F::from_vec3(camera.look_at) - position);
     let up_world = F::vec(F::ZERO, F::ONE, F::ZERO);
     let right = F::normalize(F::cross(up_world, forward));
     let up = F::cross(forward, right);
-    F::normalize(right * uv[0] + up * uv[1] + forward * F::of(camera.zoom))
+    [right, up, forward]
 }

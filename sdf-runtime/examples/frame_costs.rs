@@ -4,7 +4,6 @@
 //! differ from the generated kernel's of the same method.
 //!
 //! The variants of the chapter's loop ask what the picture path costs beyond the loop: the
-//! camera's basis computed per pixel from the frame uniform (the anchor's is a constant), the
 //! cost counters, the normal's six evaluations in a loop (the anchor writes six calls), the
 //! loop's bounds read from the uniform. The variants of the default ask what its pre-pass
 //! and its loop cost: the pre-pass run but its starts ignored; the loop without
@@ -17,7 +16,6 @@
 //! real GPU; `scripts/device-bench` runs it).
 
 use sdf_runtime::codegen::kernel::{KernelOptions, Stage, emit_kernel};
-use sdf_runtime::glam::Vec3;
 use sdf_runtime::gpu::{Gpu, Output};
 use sdf_runtime::march::{Lighting, Method, Picture, View};
 
@@ -34,10 +32,6 @@ use variants::edited;
 /// Rounds of blocks of frames per variant.
 const ROUNDS: usize = 7;
 const BLOCK: usize = 20;
-
-fn vec3(v: Vec3) -> String {
-    format!("vec3<f32>({:?}, {:?}, {:?})", v.x, v.y, v.z)
-}
 
 fn main() {
     let gpu = Gpu::new().expect("a GPU adapter");
@@ -57,7 +51,9 @@ fn main() {
         ),
         ("        evaluations += 1u;\n        color", "        color"),
     ];
-    let six_calls = (
+    // The normal from one call in a loop, and from six (the kernel has one or the other, as
+    // the scene is large or small).
+    let (in_a_loop, in_six_calls) = (
         "    var ahead = vec3<f32>(0.0);\n    var g = vec3<f32>(0.0);\n    for (var i = 0u; i < 6u; i++) {\n        let axis = i / 2u;\n        var e = vec3<f32>(0.0);\n        e[axis] = h;\n        if (i & 1u) == 0u {\n            ahead[axis] = field(p + e);\n        } else {\n            g[axis] = ahead[axis] - field(p - e);\n        }\n    }\n    return safe_normalize(g);",
         "    let gx = field(p + vec3<f32>(h, 0.0, 0.0)) - field(p - vec3<f32>(h, 0.0, 0.0));\n    let gy = field(p + vec3<f32>(0.0, h, 0.0)) - field(p - vec3<f32>(0.0, h, 0.0));\n    let gz = field(p + vec3<f32>(0.0, 0.0, h)) - field(p - vec3<f32>(0.0, 0.0, h));\n    return safe_normalize(vec3<f32>(gx, gy, gz));",
     );
@@ -111,36 +107,22 @@ fn main() {
             emit_kernel(&program, &options).expect("emits").source
         };
         let view = View::of_scene(&scene, w, h);
-        // The camera's basis as `get_ray_dir` computes it, printed as constants.
-        let camera = view.camera;
-        let forward = (camera.look_at - camera.position).normalize();
-        let right = Vec3::Y.cross(forward).normalize();
-        let up = forward.cross(right);
-        let basis_in_constants = (
-            "    let forward = safe_normalize(frame.look_at - frame.camera);\n    let right = safe_normalize(cross(vec3<f32>(0.0, 1.0, 0.0), forward));\n    let up = cross(forward, right);",
-            &*format!(
-                "    let forward = {};\n    let right = {};\n    let up = {};",
-                vec3(forward),
-                vec3(right),
-                vec3(up)
-            ),
-        );
         let sphere = emit(Method::Sphere);
         let adaptive = emit(Method::Adaptive);
         let (s, a) = (sphere.as_str(), adaptive.as_str());
-        let mut all_three = vec![basis_in_constants, six_calls];
-        all_three.extend(no_counters);
-        let mut lean = vec![unrelaxed, basis_in_constants];
+        // The normal the other way.
+        let (other_normal, other_label) = if s.contains(in_a_loop) {
+            ((in_a_loop, in_six_calls), "sphere, normal in six calls")
+        } else {
+            ((in_six_calls, in_a_loop), "sphere, normal in a loop")
+        };
+        let mut both = vec![other_normal];
+        both.extend(no_counters);
+        let mut lean = vec![unrelaxed];
         lean.extend(no_counters);
         // (label, kernel, method, pre-pass)
         let variants: Vec<(&str, String, Method, bool)> = vec![
             ("sphere", s.into(), Method::Sphere, false),
-            (
-                "sphere, camera basis in constants",
-                edited(s, &[basis_in_constants]),
-                Method::Sphere,
-                false,
-            ),
             (
                 "sphere, no counters",
                 edited(s, &no_counters),
@@ -148,8 +130,8 @@ fn main() {
                 false,
             ),
             (
-                "sphere, normal in six calls",
-                edited(s, &[six_calls]),
+                other_label,
+                edited(s, &[other_normal]),
                 Method::Sphere,
                 false,
             ),
@@ -166,8 +148,8 @@ fn main() {
                 false,
             ),
             (
-                "sphere, all three (no counters)",
-                edited(s, &all_three),
+                "sphere, the other normal, no counters",
+                edited(s, &both),
                 Method::Sphere,
                 false,
             ),
@@ -198,7 +180,7 @@ fn main() {
                 true,
             ),
             (
-                "unrelaxed, basis in constants, no counters",
+                "unrelaxed, no counters",
                 edited(a, &lean),
                 Method::Adaptive,
                 true,

@@ -4,19 +4,22 @@
 struct Frame {
     camera: vec3<f32>,
     zoom: f32,
-    look_at: vec3<f32>,
+    // The camera's basis, the same for every ray (`sdf_march::camera_basis`).
+    forward: vec3<f32>,
     epsilon: f32,
-    light: vec3<f32>,
+    right: vec3<f32>,
     max_dist: f32,
+    up: vec3<f32>,
+    // Distances are multiplied by this before stepping (1 / Lipschitz bound, or 1).
+    step_scale: f32,
+    light: vec3<f32>,
+    // The pixel footprint, where the over-relaxed methods start refining:
+    // max(epsilon, min(threshold_slope * t, CONE_CAP epsilon)); 0 for the chapter's loop.
+    threshold_slope: f32,
     resolution: vec2<u32>,
     tile_origin: vec2<u32>,
     tile_size: vec2<u32>,
     max_steps: u32,
-    // Distances are multiplied by this before stepping (1 / Lipschitz bound, or 1).
-    step_scale: f32,
-    // The pixel footprint, where the over-relaxed methods start refining:
-    // max(epsilon, min(threshold_slope * t, CONE_CAP epsilon)); 0 for the chapter's loop.
-    threshold_slope: f32,
     // Which picture the picture stage writes (PICTURE_*).
     picture: u32,
     // 1 where rays start where their tile's cone pre-pass reached, else 0.
@@ -64,12 +67,10 @@ fn safe_normalize(v: vec3<f32>) -> vec3<f32> {
     return select(vec3<f32>(0.0), v * inverseSqrt(max(l2, TINY)), l2 > TINY);
 }
 
-// The chapter's getRayDir(uv, camPos, lookAt, zoom), world up (0, 1, 0).
+// The chapter's getRayDir(uv, camPos, lookAt, zoom), world up (0, 1, 0), its basis computed
+// once a frame by the host.
 fn get_ray_dir(uv: vec2<f32>) -> vec3<f32> {
-    let forward = safe_normalize(frame.look_at - frame.camera);
-    let right = safe_normalize(cross(vec3<f32>(0.0, 1.0, 0.0), forward));
-    let up = cross(forward, right);
-    return safe_normalize(right * uv.x + up * uv.y + forward * frame.zoom);
+    return safe_normalize(frame.right * uv.x + frame.up * uv.y + frame.forward * frame.zoom);
 }
 
 // Pixel (x, y) from the top-left; uv as the chapter computes it from GLSL's bottom-left

@@ -12,7 +12,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use sdf_march::{self as march, Marching, Outcome, Ray, Sample, Trace, View};
 
-/// `size_of::<Frame>()`: 112 bytes.
+/// `size_of::<Frame>()`: 128 bytes.
 pub const FRAME_SIZE: usize = size_of::<Frame>();
 /// `size_of::<Pixel>()`: 48 bytes.
 pub const PIXEL_SIZE: usize = size_of::<Pixel>();
@@ -28,19 +28,23 @@ pub const TRACE_HEADER_SIZE: usize = size_of::<TraceHeader>();
 pub struct Frame {
     pub camera: [f32; 3],
     pub zoom: f32,
-    pub look_at: [f32; 3],
+    /// The camera's basis ([`march::camera_basis`]), the same for every ray of the frame,
+    /// so that no pixel computes it again.
+    pub forward: [f32; 3],
     pub epsilon: f32,
+    pub right: [f32; 3],
+    pub max_dist: f32,
+    pub up: [f32; 3],
+    /// [`Marching::step_scale`].
+    pub step_scale: f32,
     /// Towards the light, unit length.
     pub light: [f32; 3],
-    pub max_dist: f32,
+    /// [`Marching::threshold_slope`].
+    pub threshold_slope: f32,
     pub resolution: [u32; 2],
     pub tile_origin: [u32; 2],
     pub tile_size: [u32; 2],
     pub max_steps: u32,
-    /// [`Marching::step_scale`].
-    pub step_scale: f32,
-    /// [`Marching::threshold_slope`].
-    pub threshold_slope: f32,
     /// [`sdf_march::Picture::code`] of the picture stage's output.
     pub picture: u32,
     /// 1 where rays start where their tile's cone reached ([`Marching::prepass`]).
@@ -52,32 +56,33 @@ pub struct Frame {
     /// 1 where the kernel watches for loops its driver cut (`loops_cut`): on CPU adapters,
     /// whose llvmpipe has a loop limit; a GPU skips the probe.
     pub probe_loops: u32,
-    _pad: [u32; 2],
 }
 
 impl Frame {
     /// The frame for one tile of `view`, marched as `marching` says.
     pub fn new(view: &View, marching: &Marching, tile: Tile) -> Frame {
         let s = &view.settings;
+        let [right, up, forward] = march::camera_basis::<f32>(&view.camera);
         Frame {
             camera: view.camera.position.to_array(),
             zoom: view.camera.zoom,
-            look_at: view.camera.look_at.to_array(),
+            forward: forward.to_array(),
             epsilon: s.epsilon,
-            light: view.light_dir().to_array(),
+            right: right.to_array(),
             max_dist: s.max_dist,
+            up: up.to_array(),
+            step_scale: marching.step_scale,
+            light: view.light_dir().to_array(),
+            threshold_slope: marching.threshold_slope,
             resolution: [view.width, view.height],
             tile_origin: tile.origin,
             tile_size: tile.size,
             max_steps: s.max_steps,
-            step_scale: marching.step_scale,
-            threshold_slope: marching.threshold_slope,
             picture: 0,
             prepass: marching.prepass as u32,
             pass_kind: 0,
             count: 0,
             probe_loops: 0,
-            _pad: [0; 2],
         }
     }
 }
@@ -307,16 +312,18 @@ mod tests {
         rust_layout!(Frame {
             camera,
             zoom,
-            look_at,
+            forward,
             epsilon,
-            light,
+            right,
             max_dist,
+            up,
+            step_scale,
+            light,
+            threshold_slope,
             resolution,
             tile_origin,
             tile_size,
             max_steps,
-            step_scale,
-            threshold_slope,
             picture,
             prepass,
             pass_kind,

@@ -4,13 +4,19 @@
 // the pinned shading), so the two are timed on the same work. The scene (scene_sdf and
 // scene_color) is prepended from sphere.wgsl or fifty.wgsl.
 
+// The generated kernel's Frame up to the members read here (it carries the camera's basis;
+// this kernel computes it per pixel from the camera and a look-at point along `forward`).
 struct Frame {
     camera: vec3f,
     zoom: f32,
-    look_at: vec3f,
+    forward: vec3f,
     epsilon: f32,
-    light: vec3f,
+    right: vec3f,
     max_dist: f32,
+    up: vec3f,
+    step_scale: f32,
+    light: vec3f,
+    threshold_slope: f32,
     resolution: vec2u,
     tile_origin: vec2u,
     tile_size: vec2u,
@@ -64,7 +70,7 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     let fragCoord = vec2f(f32(px.x) + 0.5, res.y - f32(px.y) - 0.5);
     let uv = (fragCoord - 0.5 * res) / res.y;
     let ro = frame.camera;
-    let rd = getRayDir(uv, ro, frame.look_at, frame.zoom);
+    let rd = getRayDir(uv, ro, ro + frame.forward, frame.zoom);
 
     evaluations = 0u;
     var t = 0.0;
