@@ -138,7 +138,8 @@ pub fn emit_kernel(program: &Program, options: &KernelOptions) -> Result<Kernel,
             ..WgslOptions::default()
         },
     )?;
-    let source = template::kernel(&scene, options);
+    let unrolled = scene.table.is_none() && program.primitives() <= template::UNROLLED_UP_TO;
+    let source = template::kernel(&scene, options, unrolled);
     let module = validate_wgsl(&source)?;
     Ok(Kernel {
         source,

@@ -9,7 +9,7 @@
 //! first two, which dispatch over a whole image), the method (`sphere`, `relaxed`,
 //! `adaptive`; `refines` for the last two, which have the cone pre-pass), the shading (`basic`, `shaded`), `shadows` (hard or soft), `soft`
 //! and `occlusion`; and `unrolled` where the scene is small enough that the normal calls it
-//! from each sample. The prelude declares only the constants the composed kernel names.
+//! from each sample (`UNROLLED_UP_TO`). The prelude declares only the constants the composed kernel names.
 
 use std::fmt::Write;
 use std::mem::{offset_of, size_of};
@@ -121,15 +121,17 @@ fn prelude(body: &str) -> String {
     out
 }
 
-/// The scene functions' text up to which the normal calls the field from each of its
-/// samples rather than from one loop (`normal_central.wgsl` says why): the chapter's scene,
-/// `csg.sdf`, most of the examples, not `primitives.sdf` or grids of a hundred.
-const UNROLLED_UP_TO: usize = 16 * 1024;
+/// The primitives up to which the normal of a scene without groups calls the field from
+/// each of its samples rather than from one loop (`normal_central.wgsl` says why): every
+/// example. On an H100 six calls made the standard set's frames 2-11% faster, and the frame
+/// of a grid of 100 (which is small as text, its members outlined) 45% slower, as was every
+/// scene that walks a group.
+pub(super) const UNROLLED_UP_TO: u64 = 16;
 
 /// The options, and the scene's size, as the tags of the `.wgsl` files.
 struct Tags<'a> {
     options: &'a KernelOptions,
-    /// The normal's samples each call the field (`UNROLLED_UP_TO`).
+    /// The normal's samples each call the field ([`UNROLLED_UP_TO`]).
     unrolled: bool,
 }
 
@@ -212,16 +214,13 @@ fn select(file: &str, tags: &Tags) -> String {
 
 /// The whole kernel: header, scene, prelude, the shared declarations, the functions the
 /// lighting needs, and the entry point (a tile of pixels, a fragment, or one recorded ray).
-pub(super) fn kernel(scene: &SceneWgsl, options: &KernelOptions) -> String {
+pub(super) fn kernel(scene: &SceneWgsl, options: &KernelOptions, unrolled: bool) -> String {
     debug_assert_eq!(
         (scene.sdf.as_str(), scene.sdf_color.as_str()),
         ("scene_sdf", "scene_sdf_color"),
         "the kernel files call the scene's functions by these names"
     );
-    let tags = Tags {
-        options,
-        unrolled: scene.source.len() <= UNROLLED_UP_TO,
-    };
+    let tags = Tags { options, unrolled };
     let lighting = &options.lighting;
     let mut files = vec![FRAME];
     files.push(match options.method {
