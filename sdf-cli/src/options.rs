@@ -77,7 +77,7 @@ pub struct Common {
     #[arg(long)]
     pub no_prune: bool,
     /// On the GPU and in `emit`, prune every group of at least N members (default: the
-    /// adapter's: on a GPU 256 members of a union and 512 of a smooth union; on a CPU adapter
+    /// adapter's: on a GPU 192 members of a union and 512 of a smooth union; on a CPU adapter
     /// such as lavapipe 4,096, and 512 for smooth unions of exact members); the CPU mirror
     /// prunes every group. For comparisons: the pictures are the same bit for bit.
     #[arg(long, value_name = "N", conflicts_with = "no_prune",

@@ -28,12 +28,13 @@ pub const CPU_ADAPTER_PRUNE_FROM: PruneFrom = PruneFrom {
 };
 /// The fewest members of a group that a GPU's kernels prune: where the frames cross on an
 /// H100 (1920 x 1080, the default method, warm picture-pass timestamps, pruned against
-/// unpruned). Grids (`scripts/grid N`) of 30, 100, 200, 300 and 1,000 took 1.27, 2.32, 3.44,
-/// 3.35 and 4.92 ms pruned against 0.30, 1.02, 2.79, 5.04 and 66.6 ms unpruned; molecules
-/// (`scripts/molecule N 3`) of 30, 100, 300 and 600 atoms 3.29, 10.5, 14.6 and 20.7 ms
+/// unpruned, docs/BENCHMARKS.md). With the walk of 2026-12-21 (`f4ca202`), grids
+/// (`scripts/grid N`) of 100, 128, 160, 200 and 300 took 1.57, 1.99, 2.10, 2.25 and 2.53 ms
+/// pruned against 1.01, 1.44, 2.05, 2.85 and 5.11 ms unpruned; molecules (`scripts/molecule
+/// N 3`) of 30, 100, 300 and 600 atoms (the walk before) 3.29, 10.5, 14.6 and 20.7 ms
 /// against 0.23, 1.17, 10.9 and 35.6 ms (and 0.7 s against 14.7 s to create the pipeline).
 pub const GPU_PRUNE_FROM: PruneFrom = PruneFrom {
-    union: 256,
+    union: 192,
     smooth_union: 512,
 };
 
