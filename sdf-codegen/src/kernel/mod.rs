@@ -138,7 +138,9 @@ pub fn emit_kernel(program: &Program, options: &KernelOptions) -> Result<Kernel,
             ..WgslOptions::default()
         },
     )?;
-    let unrolled = scene.table.is_none() && program.primitives() <= template::UNROLLED_UP_TO;
+    // By the unpruned count, so that a scene's pruned and unpruned kernels compute the normal
+    // alike: drivers may round the two forms differently (fused multiply-adds).
+    let unrolled = program.primitives() <= template::UNROLLED_UP_TO;
     let source = template::kernel(&scene, options, unrolled);
     let module = validate_wgsl(&source)?;
     Ok(Kernel {

@@ -1,9 +1,9 @@
 //! Central differences: `sdf_march::shade::gradient_estimate`, `NormalMethod::Central`.
 //! Drivers inline every call of the field, so each call site is another copy of the whole
-//! scene in the compiled kernel: a scene of more than a few primitives, or one that walks a
-//! group (`unrolled` off), calls it from one place in a loop (half the pipeline creation
-//! time of a 100-primitive scene on lavapipe; a grid of 100 is 45% slower on an H100 with
-//! six copies); a small one from six, which lets the six evaluations overlap (the sphere's
+//! scene in the compiled kernel: a scene of more than a few primitives (`unrolled` off)
+//! calls it from one place in a loop (half the pipeline creation time of a 100-primitive
+//! scene on lavapipe; a grid of 100 is 45% slower on an H100 with six copies); a small one
+//! from six, which lets the six evaluations overlap (the sphere's
 //! picture path 11% faster on an H100). The same six evaluations and the same differences
 //! as the CPU's, bit for bit, either way.
 fn normal(p: vec3<f32>) -> vec3<f32> {

@@ -121,11 +121,11 @@ fn prelude(body: &str) -> String {
     out
 }
 
-/// The primitives up to which the normal of a scene without groups calls the field from
-/// each of its samples rather than from one loop (`normal_central.wgsl` says why): every
-/// example. On an H100 six calls made the standard set's frames 2-11% faster, and the frame
-/// of a grid of 100 (which is small as text, its members outlined) 45% slower, as was every
-/// scene that walks a group.
+/// The primitives (unpruned) up to which the normal calls the field from each of its
+/// samples rather than from one loop (`normal_central.wgsl` says why): every example. On an
+/// H100 six calls made the standard set's frames 2-11% faster, and the frame of a grid of
+/// 100 (which is small as text, its members outlined) 45% slower, as was every scene that
+/// walks a big group. A group of at most this many members is pruned only where asked.
 pub(super) const UNROLLED_UP_TO: u64 = 16;
 
 /// The options, and the scene's size, as the tags of the `.wgsl` files.
