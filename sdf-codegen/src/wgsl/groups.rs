@@ -657,18 +657,23 @@ fn write_union(out: &mut String, name: &str, variants: &Variants, p: &str, l: &L
                 let refs = {t}4(n + 4u);
                 let la = {p}group_bound({t}4(n), {t}4(n + 1u), refs.x, q, qm);
                 let lc = {p}group_bound({t}4(n + 2u), {t}4(n + 3u), refs.y, q, qm);
-                if la <= lc {{
-                    stack[top] = refs.w;
-                    bounds[top] = lc;
-                    node = refs.z;
-                    bound = la;
-                }} else {{
-                    stack[top] = refs.z;
-                    bounds[top] = la;
+                var far = refs.w;
+                var far_bound = lc;
+                node = refs.z;
+                bound = la;
+                if !(la <= lc) {{
+                    far = refs.z;
+                    far_bound = la;
                     node = refs.w;
                     bound = lc;
                 }}
-                top += 1u;
+                // A node already ruled out would be popped only to be skipped (the running
+                // value only falls), so it is not pushed.
+                if best_m == 4294967295u || !(far_bound > {best_d}) {{
+                    stack[top] = far;
+                    bounds[top] = far_bound;
+                    top += 1u;
+                }}
                 continue;
             }}
         }}

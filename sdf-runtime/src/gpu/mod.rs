@@ -379,12 +379,22 @@ impl Gpu {
         entry_points: &[&str],
     ) -> Result<Vec<wgpu::ComputePipeline>, GpuError> {
         self.checked(GpuError::Kernel, || {
-            let module = self
-                .device
-                .create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some(label),
-                    source,
-                });
+            let checks = match &source {
+                wgpu::ShaderSource::Naga(_) => generated_checks(),
+                _ => wgpu::ShaderRuntimeChecks::checked(),
+            };
+            // SAFETY: `generated_checks` drops only the loop bounding, for modules this crate
+            // generated and naga validated, whose every loop ends (`generated_checks` says
+            // why); text from elsewhere keeps every check.
+            let module = unsafe {
+                self.device.create_shader_module_trusted(
+                    wgpu::ShaderModuleDescriptor {
+                        label: Some(label),
+                        source,
+                    },
+                    checks,
+                )
+            };
             let layout = layouts.map(|layouts| {
                 self.device
                     .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -794,6 +804,19 @@ fn param_bytes(u: &UniformLayout, values: &[f32]) -> Vec<u8> {
         bytes[f.offset as usize..f.offset as usize + 4].copy_from_slice(&value.to_le_bytes());
     }
     bytes
+}
+
+/// naga's run-time checks for a kernel this crate generated (a naga module, validated): its
+/// bounds checks, but not the counter that naga adds to every loop so that a driver may not
+/// assume an endless loop away. Every loop of the generated kernels ends by construction: it
+/// runs to the step budget, to a fixed count, or over a walk's stack of a finite tree's
+/// nodes, each pushed once. On an H100 the counters cost 2% (the 100-grid) to 18% (the
+/// chapter's sphere with its loop) of a frame, 12% of the 10,000 grid's; the bounds checks
+/// about 1% on an H200 (docs/BENCHMARKS.md).
+fn generated_checks() -> wgpu::ShaderRuntimeChecks {
+    let mut checks = wgpu::ShaderRuntimeChecks::checked();
+    checks.force_loop_bounding = false;
+    checks
 }
 
 /// A kernel's validated module as wgpu's shader source: wgpu validates it again, but does

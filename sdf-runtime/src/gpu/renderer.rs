@@ -272,8 +272,8 @@ impl Renderer<'_> {
 
     /// Draws pictures with `source` instead of the generated picture stage: WGSL with that
     /// stage's interface, for the kernel the renderer was compiled for (its parameters and
-    /// table are that kernel's). For benchmarks that time edited kernels
-    /// (`examples/frame_costs.rs`).
+    /// table are that kernel's), validated by naga here and compiled as the generated kernel
+    /// is. For benchmarks that time edited kernels (`examples/frame_costs.rs`).
     #[doc(hidden)]
     pub fn with_picture_wgsl(mut self, source: &str) -> Result<Self, GpuError> {
         self.picture = Some(self.build_stage(Stage::Picture, Some(source))?);
@@ -817,10 +817,13 @@ impl Renderer<'_> {
                 stage,
             },
         )?;
-        let (source, wgsl) = match text {
-            Some(text) => (text, wgpu::ShaderSource::Wgsl(text.into())),
-            None => (kernel.source.as_str(), naga_source(kernel.module)),
+        // A variant's text is validated here, so that it compiles as the generated kernel
+        // does (`generated_checks`), and timings compare like with like.
+        let (source, module) = match text {
+            Some(text) => (text, sdf_codegen::validate_wgsl(text)?),
+            None => (kernel.source.as_str(), kernel.module),
         };
+        let wgsl = naga_source(module);
         let (stage_kernel, made) = StageKernel::new(
             self.gpu,
             source,
