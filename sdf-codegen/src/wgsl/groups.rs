@@ -640,8 +640,8 @@ fn write_union(out: &mut String, name: &str, variants: &Variants, p: &str, l: &L
             writeln!(
                 out,
                 "    let qm = max(abs(q.x), max(abs(q.y), abs(q.z)));
-    var stack: array<f32, {stack}>;
-    var bounds: array<f32, {stack}>;
+    // Each pushed node's reference and bound.
+    var stack: array<vec2<f32>, {stack}>;
     var top = 0u;
     var node = {t}4({root}u + 2u).y;
     var bound = {p}group_node_bound({root}u, q, qm);
@@ -670,8 +670,7 @@ fn write_union(out: &mut String, name: &str, variants: &Variants, p: &str, l: &L
                 // A node already ruled out would be popped only to be skipped (the running
                 // value only falls), so it is not pushed.
                 if best_m == 4294967295u || !(far_bound > {best_d}) {{
-                    stack[top] = far;
-                    bounds[top] = far_bound;
+                    stack[top] = vec2<f32>(far, far_bound);
                     top += 1u;
                 }}
                 continue;
@@ -681,8 +680,8 @@ fn write_union(out: &mut String, name: &str, variants: &Variants, p: &str, l: &L
             break;
         }}
         top -= 1u;
-        node = stack[top];
-        bound = bounds[top];
+        node = stack[top].x;
+        bound = stack[top].y;
     }}",
                 stack = l.stack,
                 root = l.nodes,
