@@ -6,6 +6,7 @@ use clap::ValueEnum;
 use sdf_runtime::codegen::kernel::{KernelOptions, Stage, emit_kernel};
 use sdf_runtime::codegen::translate::{EntryStage, Lang, translate};
 use sdf_runtime::codegen::{CodegenError, WgslOptions, emit_scene};
+use sdf_runtime::gpu::PruneFrom;
 
 use crate::files::write_atomically;
 use crate::options::{Common, load};
@@ -81,7 +82,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
     // The shaders carry every group pruned, unless the options say otherwise.
     let program = match args.common.prune_from {
         _ if !view.settings.prune => program.without_groups(),
-        Some(n) => program.with_groups_where(|g| g.members.len() >= n as usize),
+        Some(n) => program.with_groups_where(|g| PruneFrom::all(n as usize).prunes(g)),
         None => program,
     };
     if args.stage != StageKind::Sdf && (!args.prefix.is_empty() || args.gradient) {

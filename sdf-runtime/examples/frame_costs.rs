@@ -4,8 +4,8 @@
 //! differ from the generated kernel's of the same method.
 //!
 //! The variants of the chapter's loop ask what the picture path costs beyond the loop: the
-//! cost counters, the normal's six evaluations in a loop (the anchor writes six calls), the
-//! loop's bounds read from the uniform. The variants of the default ask what its pre-pass
+//! cost counters, the normal the other way (six calls where the kernel has the loop, the loop
+//! where it has six calls; the anchor writes six), the loop's bounds read from the uniform. The variants of the default ask what its pre-pass
 //! and its loop cost: the pre-pass run but its starts ignored; the loop without
 //! over-relaxation (ω = 1, so the overlap test folds away), the refinement kept: a correct
 //! marcher; and the cone marched by each workgroup's first thread, in the pixels' dispatch

@@ -490,8 +490,11 @@ fn bound_rows(bound: &Bound) -> ([f32; 8], f32) {
     (rows, magnitude)
 }
 
-/// A smooth union's node: its bound, then a row of the magnitude and its children (or the
-/// leaf's first member and its length, negated).
+/// Rows of a bound and the row after it: a smooth union's node, and a union's root.
+const NODE: usize = 3;
+
+/// A smooth union's node (`NODE` rows): its bound, then a row of the magnitude and its
+/// children (or the leaf's first member and its length, negated).
 fn push_node(data: &mut Vec<f32>, bound: &Bound, kind: NodeKind) {
     let (rows, magnitude) = bound_rows(bound);
     let (a, c) = match kind {
@@ -511,7 +514,7 @@ const UNION_NODE: usize = 5;
 const LEAF_SHIFT: u32 = 3;
 const _: () = assert!(sdf_dsl::program::group::LEAF_MEMBERS < 1 << LEAF_SHIFT);
 
-/// A union's tree: the root's bound and reference (three rows), then each inner node's
+/// A union's tree: the root's bound and reference (`NODE` rows), then each inner node's
 /// children (`UNION_NODE` rows). A reference is an inner node's number, or a leaf's members
 /// packed as a negative number (`LEAF_SHIFT`).
 fn push_union_nodes(data: &mut Vec<f32>, nodes: &[sdf_dsl::program::group::Node]) {
@@ -685,7 +688,7 @@ fn write_union(out: &mut String, name: &str, variants: &Variants, p: &str, l: &L
     }}",
                 stack = l.stack,
                 root = l.nodes,
-                inner = l.nodes + 3,
+                inner = l.nodes + NODE,
                 order = l.order,
                 mask = (1u32 << LEAF_SHIFT) - 1,
                 leaf = evaluate(&format!("{t}4(first + i)"), "                    "),
@@ -816,8 +819,8 @@ fn write_shell(out: &mut String, name: &str, p: &str, l: &Layout) {
         if r.z < 0.0 {{
             break;
         }}
-        let a = {nodes}u + 3u * u32(r.y);
-        let c = {nodes}u + 3u * u32(r.z);
+        let a = {nodes}u + {NODE}u * u32(r.y);
+        let c = {nodes}u + {NODE}u * u32(r.z);
         let la = {p}group_node_bound(a, q, qm);
         let lc = {p}group_node_bound(c, q, qm);
         if la <= lc {{
@@ -859,7 +862,7 @@ fn write_smooth(
                 format!("near + {}", literal(r.shell)),
                 format!("near + {}", literal(r.wider)),
                 format!(
-                    "{skip} + {} * ({} + max(max(max(abs(q.x), abs(q.y)), abs(q.z)), {}))",
+                    "{skip} + {} * ({} + max(qm, {}))",
                     literal(r.drift),
                     literal(r.two_k),
                     literal(r.magnitude)
@@ -893,7 +896,7 @@ fn write_smooth(
                 break;
             }}
             top -= 1u;
-            let n = {nodes}u + 3u * stack[top];
+            let n = {nodes}u + {NODE}u * stack[top];
             var bound = -{HUGE};
             if state != 0u || threshold < {HUGE} {{
                 bound = {p}group_node_bound(n, q, qm);
