@@ -192,9 +192,10 @@ fn unpruned_renders_count_every_primitive_at_every_evaluation() {
 }
 
 /// At least 30 times fewer primitive evaluations than unpruned on the 10,000-primitive grid
-/// at 64 x 48 (it measured 292x), and 6 times on a molecule of 1,000 atoms blended by a chain
-/// of smooth unions (it measured 6.9x with the shell walk's restarts, 4.1x without; the goal
-/// of 10x is not met: docs/BENCHMARKS.md says why). The grid's normals by the gradient prune
+/// at 64 x 48 (it measured 292x), and 8 times on a molecule of 1,000 atoms blended by a chain
+/// of smooth unions (it measured 8.7x with the shell walk's restarts, its descent's bounds
+/// reused and its runs split by area; 6.9x before those two, 4.1x without restarts). The
+/// goal of 10x is for `sdf render` at 1920 x 1080, where it reads more (docs/BENCHMARKS.md). The grid's normals by the gradient prune
 /// as well.
 #[test]
 fn pruning_evaluates_thirty_times_fewer_primitives_on_a_big_grid() {
@@ -212,7 +213,7 @@ fn pruning_evaluates_thirty_times_fewer_primitives_on_a_big_grid() {
         (
             "molecule",
             scenes::molecule(1_000, 3),
-            6.0,
+            8.0,
             &[Lighting::default()][..],
         ),
     ] {

@@ -38,6 +38,8 @@ use super::{Printer, UniformLayout, literal};
 
 /// The text for numbers no field reaches: WGSL has no infinity.
 const HUGE: &str = "3.0e38";
+/// The bound a smooth union's walk stacks with a node it has not tested: above any bound.
+const UNTESTED: &str = "3.3e38";
 
 /// The groups' functions and the scene's table.
 pub(crate) struct Groups {
@@ -767,6 +769,14 @@ fn write_link(out: &mut String, name: &str, sample: &str, link: &Program, gradie
     }
 }
 
+impl Layout<'_> {
+    /// A smooth union's inner levels, the length of its descent (at least one: WGSL has no
+    /// empty arrays).
+    fn levels(&self) -> usize {
+        (self.stack - 1).max(1)
+    }
+}
+
 /// What a smooth union's walk needs beyond its layout: the radius, the skip test's threshold
 /// (`k` and the slack, rounded up), and the restarts' terms where its members allow them.
 struct Smooth {
@@ -805,15 +815,19 @@ impl Smooth {
     }
 }
 
-/// `{name}_shell(q)`: where the shell walk's shells start, the bound of the leaf that one
-/// descent to the least bound reaches (the CPU's `shell`).
+/// `{name}_shell(q, qm, &descent)`: where the shell walk's shells start, the bound of the leaf
+/// that one descent to the least bound reaches, and the root's bound (the CPU's `shell`); the
+/// bounds of both children of each node it goes through go into `descent`, level by level,
+/// so that the folds test no node twice.
 fn write_shell(out: &mut String, name: &str, p: &str, l: &Layout) {
     let t = l.table;
     writeln!(
         out,
-        "fn {name}_shell(q: vec3<f32>, qm: f32) -> f32 {{
+        "fn {name}_shell(q: vec3<f32>, qm: f32, descent: ptr<function, array<vec2<f32>, {levels}>>) -> vec2<f32> {{
     var n = {nodes}u;
-    var bound = {p}group_node_bound(n, q, qm);
+    let root = {p}group_node_bound(n, q, qm);
+    var bound = root;
+    var level = 0u;
     loop {{
         let r = {t}4(n + 2u);
         if r.z < 0.0 {{
@@ -823,6 +837,8 @@ fn write_shell(out: &mut String, name: &str, p: &str, l: &Layout) {
         let c = {nodes}u + {NODE}u * u32(r.z);
         let la = {p}group_node_bound(a, q, qm);
         let lc = {p}group_node_bound(c, q, qm);
+        (*descent)[level] = vec2<f32>(la, lc);
+        level += 1u;
         if la <= lc {{
             n = a;
             bound = la;
@@ -831,10 +847,11 @@ fn write_shell(out: &mut String, name: &str, p: &str, l: &Layout) {
             bound = lc;
         }}
     }}
-    return bound;
+    return vec2<f32>(bound, root);
 }}
 ",
         nodes = l.nodes,
+        levels = l.levels(),
     )
     .unwrap();
 }
@@ -858,7 +875,10 @@ fn write_smooth(
         Some(r) => {
             write_shell(out, name, p, l);
             (
-                format!("    let near = {name}_shell(q, qm);\n"),
+                format!(
+                    "    var descent: array<vec2<f32>, {}>;\n    let shell = {name}_shell(q, qm, &descent);\n    let near = shell.x;\n",
+                    l.levels()
+                ),
                 format!("near + {}", literal(r.shell)),
                 format!("near + {}", literal(r.wider)),
                 format!(
@@ -870,6 +890,37 @@ fn write_smooth(
             )
         }
         None => (String::new(), HUGE.into(), HUGE.into(), HUGE.into()),
+    };
+    // The root's bound where the descent tested it, and the expansion of an inner node `a`,
+    // `c`: children of a node the descent went through come with their bounds.
+    let untested = |index: &str| format!("vec2<f32>({index}, {UNTESTED})");
+    let (root, expand) = match &s.restarts {
+        Some(_) => (
+            "vec2<f32>(0.0, shell.y)".to_string(),
+            format!(
+                "if index == next && level < {levels}u {{
+                    let known = descent[level];
+                    stack[top] = vec2<f32>(c, known.y);
+                    stack[top + 1u] = vec2<f32>(a, known.x);
+                    next = u32(select(c, a, known.x <= known.y));
+                    level += 1u;
+                }} else {{
+                    stack[top] = {c};
+                    stack[top + 1u] = {a};
+                }}",
+                levels = l.levels(),
+                c = untested("c"),
+                a = untested("a"),
+            ),
+        ),
+        None => (
+            untested("0.0"),
+            format!(
+                "stack[top] = {};\n                stack[top + 1u] = {};",
+                untested("c"),
+                untested("a")
+            ),
+        ),
     };
     for v in &variants.0 {
         let (suffix, ty) = (v.suffix, &v.ty);
@@ -885,21 +936,29 @@ fn write_smooth(
 {near}    var threshold = {first};
     var walks = 0u;
     let restart_from = {restart_from};
-    var stack: array<u32, {stack}>;
+    // Nodes to visit, each with its bound where the descent tested it ({UNTESTED} where not).
+    var stack: array<vec2<f32>, {stack}>;
     loop {{
         var lo = 0.0;
         var least = {HUGE};
-        stack[0] = 0u;
+        stack[0] = {root};
         var top = 1u;
+        // The next node of the descent's path, and its level.
+        var next = 0u;
+        var level = 0u;
         loop {{
             if top == 0u {{
                 break;
             }}
             top -= 1u;
-            let n = {nodes}u + {NODE}u * stack[top];
-            var bound = -{HUGE};
-            if state != 0u || threshold < {HUGE} {{
-                bound = {p}group_node_bound(n, q, qm);
+            let index = u32(stack[top].x);
+            let n = {nodes}u + {NODE}u * index;
+            var bound = stack[top].y;
+            if bound == {UNTESTED} {{
+                bound = -{HUGE};
+                if state != 0u || threshold < {HUGE} {{
+                    bound = {p}group_node_bound(n, q, qm);
+                }}
             }}
             if state == 2u && bound - {acc_d} >= {skip} {{
                 continue;
@@ -931,8 +990,7 @@ fn write_smooth(
                     }}
                 }}
             }} else {{
-                stack[top] = u32(c);
-                stack[top + 1u] = u32(a);
+                {expand}
                 top += 2u;
             }}
         }}

@@ -64,7 +64,21 @@ pub(super) struct Scratch<T: Lane> {
     slots: Vec<Lanes<T>>,
     bools: Vec<T::Bool>,
     stack: Vec<(u32, f64)>,
+    /// The smooth union's descent: the root's bound, then at each level the bounds of the two
+    /// children of the node it went through ([`GroupTape::shell`]).
+    descent: Descent,
 }
+
+/// What a smooth union's shell walk learnt on its descent, so that its folds test no node
+/// twice: the root's bound and, level by level, both children's.
+#[derive(Default)]
+struct Descent {
+    root: f64,
+    levels: Vec<(f64, f64)>,
+}
+
+/// A node on a fold's stack whose bound is not yet known.
+const UNTESTED: f64 = f64::NAN;
 
 impl<T: Lane> Scratch<T> {
     pub(super) fn new(pruning: Option<&Pruning>) -> Scratch<T> {
@@ -73,6 +87,7 @@ impl<T: Lane> Scratch<T> {
             slots: vec![[T::from_f32(0.0); 3]; n],
             bools: vec![T::truth(false); n],
             stack: Vec::new(),
+            descent: Descent::default(),
         }
     }
 }
@@ -254,7 +269,7 @@ impl GroupTape {
             Some((k, link)) => {
                 // A walk without a restart knows only a bound of its value: walk again with
                 // a shell twice as wide, then opening every node the value does not rule out.
-                let shell = self.shell(at, count);
+                let shell = self.shell(at, &mut scratch.descent, count);
                 shell
                     .into_iter()
                     .flat_map(|near| [1.0, 2.0].map(|w| near + w * SHELL_WIDTH * k))
@@ -269,9 +284,11 @@ impl GroupTape {
 
     /// Where a smooth union's shell walk at `at` starts to fold nodes into a bound instead of
     /// opening them (the group module's comment): past the bound of the leaf that one descent
-    /// to the least bound reaches, by [`SHELL_WIDTH`] times `k` and then twice that. `None`
-    /// where the group cannot restart (a member not exact, or without a box).
-    fn shell(&self, at: DVec3, count: &mut u64) -> Option<f64> {
+    /// to the least bound reaches, by [`SHELL_WIDTH`] times `k` and then twice that. The
+    /// bounds it tests go into `descent`, for the folds. `None` where the group cannot
+    /// restart (a member not exact, or without a box).
+    fn shell(&self, at: DVec3, descent: &mut Descent, count: &mut u64) -> Option<f64> {
+        descent.levels.clear();
         if !self.restarts {
             return None;
         }
@@ -280,8 +297,10 @@ impl GroupTape {
             self.nodes[n as usize].bound.lower(at)
         };
         let (mut n, mut bound) = (0, lower(0, count));
+        descent.root = bound;
         while let NodeKind::Inner(a, b) = self.nodes[n as usize].kind {
             let (la, lb) = (lower(a, count), lower(b, count));
+            descent.levels.push((la, lb));
             (n, bound) = if la <= lb { (a, la) } else { (b, lb) };
         }
         Some(bound)
@@ -310,10 +329,16 @@ impl GroupTape {
         let mut least = f64::INFINITY;
         let mut stack = std::mem::take(&mut scratch.stack);
         stack.clear();
-        stack.push((0, 0.0));
-        while let Some((n, _)) = stack.pop() {
+        // The descent's nodes come with their bounds: the root, and both children of each
+        // node it went through (`on_path`, the next of which is `next`), level by level.
+        let descent = std::mem::take(&mut scratch.descent);
+        let known = |bound: f64| if self.restarts { bound } else { UNTESTED };
+        stack.push((0, known(descent.root)));
+        let (mut next, mut level) = (0, 0);
+        while let Some((n, known)) = stack.pop() {
             let node = &self.nodes[n as usize];
             let bound = match running {
+                _ if !known.is_nan() => known,
                 Running::Unknown if threshold == f64::INFINITY => f64::NEG_INFINITY,
                 _ => {
                     *count += 1;
@@ -355,10 +380,18 @@ impl GroupTape {
                         };
                     }
                 }
-                NodeKind::Inner(a, b) => stack.extend([(b, 0.0), (a, 0.0)]),
+                NodeKind::Inner(a, b) => match descent.levels.get(level) {
+                    Some(&(la, lb)) if n == next => {
+                        stack.extend([(b, lb), (a, la)]);
+                        next = if la <= lb { a } else { b };
+                        level += 1;
+                    }
+                    _ => stack.extend([(b, UNTESTED), (a, UNTESTED)]),
+                },
             }
         }
         scratch.stack = stack;
+        scratch.descent = descent;
         match running {
             Running::Exact(result) => Some(result),
             _ => None,

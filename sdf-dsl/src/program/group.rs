@@ -44,7 +44,9 @@
 //!   `k`, the slack and [`Bound::chain_drift`] (the f32 chain's rounding), restarts the fold at
 //!   `d` exactly. From there the rule above applies. The threshold is the bound of the leaf one
 //!   descent to the least bound reaches, plus [`SHELL_WIDTH`] times `k`; a walk that finds no
-//!   restart runs again with twice that, then opening everything the rule above opens.
+//!   restart runs again with twice that, then opening everything the rule above opens. The
+//!   walks take the bounds that descent tested (the root's and both children's of each node
+//!   it went through) from it instead of testing those nodes again.
 
 use glam::DVec3;
 
@@ -238,13 +240,20 @@ pub struct Group {
 /// Groups need at least this many members; a smaller union gains nothing from a tree.
 pub const MIN_MEMBERS: usize = 4;
 
-/// The most members of a leaf of the tree.
+/// The most members of a leaf of a union's tree.
 pub const LEAF_MEMBERS: usize = 4;
+
+/// The most members of a leaf of a smooth union's tree, whose leaves hold runs of the chain:
+/// wider than a union's, since a run's box is looser than that of members split in space, so
+/// a test below the leaf saves less (on the 1,000-atom molecule at 480 x 270, 298 primitive
+/// evaluations a pixel with 8, 297 with 10, 315 with 4, 305 with 12).
+pub const SMOOTH_LEAF_MEMBERS: usize = 8;
 
 impl Group {
     /// Builds the tree: for a union, over the bounded members split at the median of their
     /// boxes' centres along the longest axis (so that nearby members share nodes); for a
-    /// smooth union, over all members in source order.
+    /// smooth union, over all members in source order, each run split where its two halves'
+    /// boxes are smallest ([`Group::run_split`]).
     pub(crate) fn new(
         point: Id,
         distance: Id,
@@ -290,17 +299,59 @@ impl Group {
             bound,
             kind: NodeKind::Leaf { first, len },
         });
-        if members.len() > LEAF_MEMBERS {
-            if spatial {
+        let leaf = if spatial {
+            LEAF_MEMBERS
+        } else {
+            SMOOTH_LEAF_MEMBERS
+        };
+        if members.len() > leaf {
+            let half = if spatial {
                 self.sort_for_split(members);
-            }
-            let half = members.len() / 2;
+                members.len() / 2
+            } else {
+                self.run_split(members)
+            };
             let (a, b) = members.split_at_mut(half);
             let a = self.build(a, first, spatial);
             let b = self.build(b, first + half as u32, spatial);
             self.nodes[index as usize].kind = NodeKind::Inner(a, b);
         }
         index
+    }
+
+    /// Where to split a run of a smooth union's chain, which cannot be reordered: where the
+    /// surface areas of the two parts' boxes, each times its members, sum least (the surface
+    /// area heuristic: a box's area stands for the chance that a walk opens it), within the
+    /// middle half so that the tree's depth stays logarithmic. A random walk of atoms turns
+    /// back on itself, and a cut at the middle puts both ends of a turn in each half: on the
+    /// 1,000-atom molecule at 480 x 270 this takes 315 primitive evaluations a pixel to 298
+    /// with leaves of 8. The middle where a member has no box.
+    fn run_split(&self, members: &[u32]) -> usize {
+        let n = members.len();
+        let boxes: Option<Vec<Aabb>> = members
+            .iter()
+            .map(|&m| self.members[m as usize].bound.aabb)
+            .collect();
+        let Some(boxes) = boxes else {
+            return n / 2;
+        };
+        let area = |b: Aabb| {
+            let e = b.max - b.min;
+            e.x * e.y + e.y * e.z + e.z * e.x
+        };
+        let mut before = vec![Aabb::EMPTY; n + 1];
+        for (i, b) in boxes.iter().enumerate() {
+            before[i + 1] = before[i].hull(*b);
+        }
+        let mut after = vec![Aabb::EMPTY; n + 1];
+        for (i, b) in boxes.iter().enumerate().rev() {
+            after[i] = after[i + 1].hull(*b);
+        }
+        let cost = |s: usize| area(before[s]) * s as f64 + area(after[s]) * (n - s) as f64;
+        (n / 4..=n - n / 4)
+            .filter(|&s| s > 0 && s < n)
+            .min_by(|&a, &b| cost(a).total_cmp(&cost(b)))
+            .unwrap_or(n / 2)
     }
 
     /// Puts the members whose boxes' centres lie lower on the longest axis of those centres'
