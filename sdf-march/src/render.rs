@@ -9,7 +9,7 @@ use super::{
     Float, Marching, Pixel, Render, Sample, Trace, View, ViewError, march, pixel_uv, prepass,
     ray_dir,
 };
-use sdf_dsl::eval::{Dual, Evaluator, Tape, Wanted};
+use sdf_dsl::eval::{Dual, Evaluator, Near, Tape, Wanted};
 use sdf_dsl::program::Program;
 
 /// The tapes a render evaluates: the distance alone (marching, normals, shadows, and in
@@ -59,6 +59,22 @@ impl<F: Float> Field<'_, F> {
     pub fn distance(&mut self, p: F::V3) -> F {
         self.evaluations += 1;
         self.distance.eval_distance(F::array(p))
+    }
+
+    /// Runs `samples` (a normal's evaluations of the distance at points within
+    /// `NEAR_RADIUS` of `p`) from near sets collected at `p` by one walk, where the scene's
+    /// unions keep them (`sdf_dsl::program::group`: the distances are the walks' bit for bit).
+    /// The walk at `p` is not an evaluation of its own; its costs are counted.
+    pub fn near<R>(&mut self, p: F::V3, samples: impl FnOnce(&mut Self) -> R) -> R {
+        if !self.distance.keeps_near_sets() {
+            return samples(self);
+        }
+        self.distance.set_near(Near::Collect);
+        self.distance.eval_distance(F::array(p));
+        self.distance.set_near(Near::Use);
+        let out = samples(self);
+        self.distance.set_near(Near::Off);
+        out
     }
 
     /// The surface colour at `p`.

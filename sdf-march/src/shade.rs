@@ -65,13 +65,13 @@ pub fn gradient_estimate<F: Float>(field: &mut Field<F>, p: F::V3, method: Norma
         F::vec(a[0], a[1], a[2])
     };
     match method {
-        NormalMethod::Central => {
+        NormalMethod::Central => field.near(p, |field| {
             let mut component =
                 |i: usize| field.distance(p + axis(i)) - field.distance(p - axis(i));
             let (x, y, z) = (component(0), component(1), component(2));
             F::vec(x, y, z)
-        }
-        NormalMethod::Tetrahedron => {
+        }),
+        NormalMethod::Tetrahedron => field.near(p, |field| {
             // k = (1,-1,-1), (-1,-1,1), (-1,1,-1), (1,1,1): sum of k · sdf(p + h k).
             let (one, neg) = (F::ONE, -F::ONE);
             [
@@ -82,7 +82,7 @@ pub fn gradient_estimate<F: Float>(field: &mut Field<F>, p: F::V3, method: Norma
             ]
             .into_iter()
             .fold(F::zero(), |g, k| g + k * field.distance(p + k * h))
-        }
+        }),
         NormalMethod::Gradient => field.gradient(p),
     }
 }

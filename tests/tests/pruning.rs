@@ -4,6 +4,7 @@
 //! subtractions, for every method and lighting; and pruning evaluates far fewer primitives
 //! where it should.
 
+use sdf_dsl::eval::{Lane, Near, Wanted};
 use sdf_dsl::prelude::*;
 use sdf_march::{
     self as march, Float, Lighting, Method, NormalMethod, Render, Shading, Shadows, View,
@@ -770,4 +771,107 @@ fn an_f32_chain_of_smooth_unions_drifts_less_than_its_allowance() {
             "{name}: the drift is {worst} of its allowance"
         );
     }
+}
+
+/// A normal's samples evaluated from the near sets collected at its point read the walks'
+/// distances bit for bit, in f32 and f64, at points near the surfaces and away from them, and
+/// beyond `NEAR_RADIUS` (where the union walks again); and on a grid of 1,000 they cost a
+/// small part of six walks (the set's members each, no tests).
+#[test]
+fn near_sets_give_the_walks_distances_at_a_normals_samples() {
+    fn check<T: Lane>(tape: &Tape, points: &[[f64; 3]]) -> (u64, u64) {
+        let (mut walk, mut near) = (tape.evaluator::<T>(), tape.evaluator::<T>());
+        assert!(near.keeps_near_sets() && walk.keeps_near_sets());
+        let lanes = |p: [f64; 3]| p.map(|c| T::from_f32(c as f32));
+        let h = sdf_dsl::program::group::NEAR_RADIUS / 2.0;
+        let (mut walked, mut from_sets) = (0, 0);
+        for &p in points {
+            near.set_near(Near::Collect);
+            near.eval_distance(lanes(p));
+            near.set_near(Near::Use);
+            // The six samples of central differences, the tetrahedron's four, and a point
+            // beyond the radius.
+            let mut samples: Vec<[f64; 3]> = (0..6)
+                .map(|i| {
+                    let mut s = p;
+                    s[i / 2] += if i % 2 == 0 { h } else { -h };
+                    s
+                })
+                .collect();
+            for k in [
+                [1.0, -1.0, -1.0],
+                [-1.0, -1.0, 1.0],
+                [-1.0, 1.0, -1.0],
+                [1.0, 1.0, 1.0],
+            ] {
+                samples.push([0, 1, 2].map(|i| p[i] + k[i] * h));
+            }
+            samples.push([p[0] + 3.0 * h, p[1], p[2]]);
+            for s in samples {
+                let (before_walk, before_set) =
+                    (walk.primitive_evaluations, near.primitive_evaluations);
+                let (want, got) = (walk.eval_distance(lanes(s)), near.eval_distance(lanes(s)));
+                assert_eq!(
+                    got.value().to_bits(),
+                    want.value().to_bits(),
+                    "{s:?}: {} from the set, {} walked",
+                    got.value(),
+                    want.value()
+                );
+                walked += walk.primitive_evaluations - before_walk;
+                from_sets += near.primitive_evaluations - before_set;
+            }
+            near.set_near(Near::Off);
+        }
+        (walked, from_sets)
+    }
+    let scene = scenes::grid(1_000);
+    let program = lower(&scene.shape).expect("lowers");
+    let tape = Tape::new(&program, Wanted::Distance);
+    // Points over the grid's box, and each moved to the surface nearest it along the
+    // field's gradient (where a normal is taken).
+    let mut field = tape.evaluator::<f64>();
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut uniform = move || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let bounds = program.groups()[0].nodes[0].bound.aabb().expect("a box");
+    let mut points = Vec::new();
+    for _ in 0..300 {
+        let p = [0, 1, 2].map(|i| bounds.min[i] + (bounds.max[i] - bounds.min[i]) * uniform());
+        let d = field.distance(glam::DVec3::from(p));
+        let e = 1e-4;
+        let grad = [0, 1, 2].map(|i| {
+            let (mut a, mut b) = (p, p);
+            a[i] += e;
+            b[i] -= e;
+            (field.distance(glam::DVec3::from(a)) - field.distance(glam::DVec3::from(b)))
+                / (2.0 * e)
+        });
+        let length = grad.iter().map(|g| g * g).sum::<f64>().sqrt().max(1e-12);
+        points.push(p);
+        points.push([0, 1, 2].map(|i| p[i] - d * grad[i] / length));
+    }
+    let (walked, from_sets) = check::<f32>(&tape, &points);
+    check::<f64>(&tape, &points);
+    eprintln!("the samples: {walked} primitive evaluations walked, {from_sets} from near sets");
+    assert!(
+        from_sets * 3 < walked,
+        "{from_sets} from near sets against {walked} walked"
+    );
+    // Where the nearest member changes between samples: a row of spheres, each point a
+    // hair from the plane halfway between two of them.
+    let row = union_all((0..64).map(|i| sphere(0.5).translate(vec3(i as f32 * 1.002, 0.0, 0.0))));
+    let row = Tape::new(&lower(&row).expect("lowers"), Wanted::Distance);
+    let ties: Vec<[f64; 3]> = (0..400)
+        .map(|i| {
+            let x = ((i % 63) as f64 + 0.5) * 1.002 + (uniform() - 0.5) * 2e-3;
+            [x, (uniform() - 0.5) * 0.2, (uniform() - 0.5) * 0.2]
+        })
+        .collect();
+    check::<f32>(&row, &ties);
+    check::<f64>(&row, &ties);
 }

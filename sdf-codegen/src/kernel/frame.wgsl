@@ -61,6 +61,18 @@ fn field(p: vec3<f32>) -> f32 {
     evaluations += 1u;
     return scene_sdf(p);
 }
+//#if near
+
+// A normal's samples lie within `NEAR_RADIUS` of its point: the unions that keep near sets
+// walk once there and, at the samples, evaluate only the members near it (the mirror's
+// `Field::near`, bit for bit the walks' distances). That walk is no evaluation of its own;
+// its costs are counted. `scene_near_mode = 0u` ends it.
+fn near_begin(p: vec3<f32>) {
+    scene_near_mode = 1u;
+    _ = scene_sdf(p);
+    scene_near_mode = 2u;
+}
+//#endif
 
 fn safe_normalize(v: vec3<f32>) -> vec3<f32> {
     let l2 = dot(v, v);

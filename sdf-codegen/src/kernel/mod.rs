@@ -135,6 +135,7 @@ pub fn emit_kernel(program: &Program, options: &KernelOptions) -> Result<Kernel,
             gradient: options.lighting.normals == sdf_march::NormalMethod::Gradient,
             table: SCENE_TABLE,
             count: true,
+            near: true,
             ..WgslOptions::default()
         },
     )?;

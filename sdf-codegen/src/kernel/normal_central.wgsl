@@ -8,11 +8,12 @@
 //! as the CPU's, bit for bit, either way.
 fn normal(p: vec3<f32>) -> vec3<f32> {
     let h = NORMAL_STEP;
+    near_begin(p); //#if near
     //#if unrolled
     let gx = field(p + vec3<f32>(h, 0.0, 0.0)) - field(p - vec3<f32>(h, 0.0, 0.0));
     let gy = field(p + vec3<f32>(0.0, h, 0.0)) - field(p - vec3<f32>(0.0, h, 0.0));
     let gz = field(p + vec3<f32>(0.0, 0.0, h)) - field(p - vec3<f32>(0.0, 0.0, h));
-    return safe_normalize(vec3<f32>(gx, gy, gz));
+    let g = vec3<f32>(gx, gy, gz);
     //#endif
     //#if !unrolled
     var ahead = vec3<f32>(0.0);
@@ -27,6 +28,7 @@ fn normal(p: vec3<f32>) -> vec3<f32> {
             g[axis] = ahead[axis] - field(p - e);
         }
     }
-    return safe_normalize(g);
     //#endif
+    scene_near_mode = 0u; //#if near
+    return safe_normalize(g);
 }

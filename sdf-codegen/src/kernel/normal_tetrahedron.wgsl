@@ -4,6 +4,7 @@
 //! in the CPU's order.
 fn normal(p: vec3<f32>) -> vec3<f32> {
     let h = NORMAL_STEP;
+    near_begin(p); //#if near
     //#if unrolled
     let k0 = vec3<f32>(1.0, -1.0, -1.0);
     let k1 = vec3<f32>(-1.0, -1.0, 1.0);
@@ -28,5 +29,6 @@ fn normal(p: vec3<f32>) -> vec3<f32> {
         g += k * field(p + k * h);
     }
     //#endif
+    scene_near_mode = 0u; //#if near
     return safe_normalize(g);
 }

@@ -133,6 +133,8 @@ struct Tags<'a> {
     options: &'a KernelOptions,
     /// The normal's samples each call the field ([`UNROLLED_UP_TO`]).
     unrolled: bool,
+    /// Some union of the scene keeps near sets for the normal (`SceneWgsl::near`).
+    near: bool,
 }
 
 impl<'a> Tags<'a> {
@@ -141,6 +143,7 @@ impl<'a> Tags<'a> {
         Tags {
             options,
             unrolled: false,
+            near: false,
         }
     }
 
@@ -152,6 +155,7 @@ impl<'a> Tags<'a> {
         } = self.options;
         match tag {
             "unrolled" => self.unrolled,
+            "near" => self.near,
             "compute" => *stage == Stage::Compute,
             "picture" => *stage == Stage::Picture,
             "trace" => *stage == Stage::Trace,
@@ -220,7 +224,11 @@ pub(super) fn kernel(scene: &SceneWgsl, options: &KernelOptions, unrolled: bool)
         ("scene_sdf", "scene_sdf_color"),
         "the kernel files call the scene's functions by these names"
     );
-    let tags = Tags { options, unrolled };
+    let tags = Tags {
+        options,
+        unrolled,
+        near: scene.near,
+    };
     let lighting = &options.lighting;
     let mut files = vec![FRAME];
     files.push(match options.method {

@@ -29,12 +29,14 @@ use std::fmt::Write;
 
 use rustc_hash::FxHashMap as HashMap;
 
-use sdf_dsl::program::group::{Bound, Combine, NodeKind, SHELL_WIDTH, SMOOTH_SLACK};
+use sdf_dsl::program::group::{
+    Bound, Combine, Group, NEAR_CAPACITY, NEAR_RADIUS, NodeKind, SHELL_WIDTH, SMOOTH_SLACK,
+};
 use sdf_dsl::program::{Aabb, Id, Inst, Program, Ty};
 
 use super::chunk::lets;
 use super::gradient::Given;
-use super::{Printer, UniformLayout, literal};
+use super::{Printer, UniformLayout, WgslOptions, literal};
 
 /// The text for numbers no field reaches: WGSL has no infinity.
 const HUGE: &str = "3.0e38";
@@ -48,6 +50,8 @@ pub(crate) struct Groups {
     pub(crate) table: Vec<f32>,
     /// For each group of the Program: its function names (full, distance) and point.
     pub(crate) calls: Vec<Option<GroupCall>>,
+    /// Whether some union keeps near sets, driven by `{prefix}near_mode`.
+    pub(crate) near: bool,
 }
 
 pub(crate) struct GroupCall {
@@ -69,18 +73,18 @@ struct Cut {
 
 /// Prints the functions of the groups `used` of `program` (the others get none) reading the
 /// table through the function `table` (`fn(i: u32) -> f32`), adding every bound test and
-/// every member's primitives to the private `counter` if given; with `gradient`, each also
-/// as a function of the gradient (`_g`), for `sdf_grad`.
+/// every member's primitives to the private `counter` if given; with the options' `gradient`,
+/// each also as a function of the gradient (`_g`), for `sdf_grad`; with their `near`, the
+/// unions' near sets.
 pub(crate) fn print(
     program: &Program,
     used: &[bool],
     uniforms: Option<&UniformLayout>,
-    prefix: &str,
     table: &str,
     counter: Option<&str>,
-    gradient: bool,
+    options: &WgslOptions,
 ) -> Groups {
-    let p = prefix;
+    let (p, gradient, near) = (options.prefix.as_str(), options.gradient, options.near);
     let sample = format!("{p}Sample");
     let mut out = String::new();
     let mut data: Vec<f32> = Vec::new();
@@ -125,6 +129,7 @@ pub(crate) fn print(
     }
     let mut calls = Vec::new();
     let mut any = false;
+    let mut any_near = false;
     for (g, group) in program.groups().iter().enumerate() {
         if !used[g] {
             calls.push(None);
@@ -173,7 +178,11 @@ pub(crate) fn print(
         let variants = Variants::new(&sample, gradient);
         write_dispatch(&mut out, p, &name, &variants, &group_forms);
         match &group.combine {
-            Combine::Union => write_union(&mut out, &name, &variants, p, &layout),
+            Combine::Union => {
+                let sets = NearSets::of(group).filter(|_| near);
+                any_near |= sets.is_some();
+                write_union(&mut out, &name, &variants, p, &layout, sets.as_ref());
+            }
             Combine::SmoothUnion { k, link } => {
                 write_link(&mut out, &name, &sample, link, gradient);
                 let smooth = Smooth::new(*k, group.restarts(), group.members.len());
@@ -189,12 +198,22 @@ pub(crate) fn print(
     if any {
         let mut lower = String::new();
         write_lower(&mut lower, p, table, counter);
+        if any_near {
+            writeln!(
+                lower,
+                "// What the unions that keep near sets do (the mirror's `Near`): 0 walk, 1 walk and\n\
+                 // collect, 2 use the set near where it was collected (`{p}near_begin`).\n\
+                 var<private> {p}near_mode: u32;\n"
+            )
+            .unwrap();
+        }
         out.insert_str(0, &lower);
     }
     Groups {
         functions: out,
         table: data,
         calls,
+        near: any_near,
     }
 }
 
@@ -612,46 +631,86 @@ fn write_dispatch(out: &mut String, prefix: &str, name: &str, variants: &Variant
 /// The union's walk, nearest subtree first, the earlier member on ties. It goes on to the
 /// nearer child at once and pushes the other, which visits the nodes in the order of the
 /// CPU's walk (push both, the nearer last, pop).
-fn write_union(out: &mut String, name: &str, variants: &Variants, p: &str, l: &Layout) {
-    let t = l.table;
+fn write_union(
+    out: &mut String,
+    name: &str,
+    variants: &Variants,
+    p: &str,
+    l: &Layout,
+    near: Option<&NearSets>,
+) {
     for v in &variants.0 {
         let (suffix, ty) = (v.suffix, &v.ty);
-        let (get, best_d) = ((v.distance)("s"), (v.distance)("best"));
-        let best_init = (v.of)(ty, HUGE);
-        let evaluate = |entry: &str, indent: &str| {
-            format!(
-                "{indent}let e = {entry};
-{indent}let m = u32(e.x);
-{indent}let s = {name}_member{suffix}(p, e);
-{indent}if {get} < {best_d} || ({get} == {best_d} && m < best_m) {{
-{indent}    best = s;
-{indent}    best_m = m;
-{indent}}}
-"
-            )
+        // The distance's walk hands over to the near walk while the normal asks for one.
+        let hand_over = match near {
+            Some(_) if suffix == "_d" => {
+                format!("    if {p}near_mode != 0u {{\n        return {name}_near(p, q);\n    }}\n")
+            }
+            _ => String::new(),
         };
         writeln!(
             out,
-            "fn {name}{suffix}(p: vec3<f32>, q: vec3<f32>) -> {ty} {{
-    var best = {best_init};
-    var best_m = 4294967295u;
-    for (var i = 0u; i < {ub_len}u; i++) {{
-{unbounded}    }}",
-            ub_len = l.unbounded_len,
-            unbounded = evaluate(&format!("{t}4({}u + i)", l.unbounded), "        "),
+            "fn {name}{suffix}(p: vec3<f32>, q: vec3<f32>) -> {ty} {{\n{hand_over}{}    return best;\n}}\n",
+            union_walk(v, name, p, l, None)
         )
         .unwrap();
-        if l.tree {
-            writeln!(
-                out,
-                "    let qm = max(abs(q.x), max(abs(q.y), abs(q.z)));
+    }
+    if let Some(near) = near {
+        let v = variants
+            .0
+            .iter()
+            .find(|v| v.suffix == "_d")
+            .expect("a distance variant");
+        write_near(out, name, p, l, v, near);
+    }
+}
+
+/// The text of a union's walk for variant `v`, into `best`: the unbounded members, then the
+/// tree's, nearer subtrees first, skipping what lies beyond the running value (and `near`'s
+/// widening, keeping what lies within it, where the walk collects a near set).
+fn union_walk(v: &Variant, name: &str, p: &str, l: &Layout, near: Option<&str>) -> String {
+    let t = l.table;
+    let (get, best_d) = ((v.distance)("s"), (v.distance)("best"));
+    let best_init = (v.of)(&v.ty, HUGE);
+    let beyond = match near {
+        Some(_) => format!("{best_d} + widening"),
+        None => best_d.clone(),
+    };
+    let evaluate = |entry: &str, indent: &str, keep: &str| offer(v, name, entry, indent, keep);
+    let mut walk = format!(
+        "    var best = {best_init};
+    var best_m = 4294967295u;
+    for (var i = 0u; i < {ub_len}u; i++) {{
+{unbounded}    }}
+",
+        ub_len = l.unbounded_len,
+        unbounded = evaluate(&format!("{t}4({}u + i)", l.unbounded), "        ", ""),
+    );
+    if !l.tree {
+        return walk;
+    }
+    let keep = match near {
+        Some(set) => format!(
+            "                    if widening > 0.0 && {get} <= {best_d} + widening {{
+                        if {set}_len < {NEAR_CAPACITY}u {{
+                            {set}[{set}_len] = vec4<f32>(e.xyz, {get});
+                        }}
+                        {set}_len = min({set}_len + 1u, {NEAR_CAPACITY}u + 1u);
+                    }}
+"
+        ),
+        None => String::new(),
+    };
+    writeln!(
+        walk,
+        "    let qm = max(abs(q.x), max(abs(q.y), abs(q.z)));
     // Each pushed node's reference and bound.
     var stack: array<vec2<f32>, {stack}>;
     var top = 0u;
     var node = {t}4({root}u + 2u).y;
     var bound = {p}group_node_bound({root}u, q, qm);
     loop {{
-        if best_m == 4294967295u || !(bound > {best_d}) {{
+        if best_m == 4294967295u || !(bound > {beyond}) {{
             if node < 0.0 {{
                 let leaf = u32(-node);
                 let first = {order}u + (leaf >> {LEAF_SHIFT}u);
@@ -674,7 +733,7 @@ fn write_union(out: &mut String, name: &str, variants: &Variants, p: &str, l: &L
                 }}
                 // A node already ruled out would be popped only to be skipped (the running
                 // value only falls), so it is not pushed.
-                if best_m == 4294967295u || !(far_bound > {best_d}) {{
+                if best_m == 4294967295u || !(far_bound > {beyond}) {{
                     stack[top] = vec2<f32>(far, far_bound);
                     top += 1u;
                 }}
@@ -688,17 +747,110 @@ fn write_union(out: &mut String, name: &str, variants: &Variants, p: &str, l: &L
         node = stack[top].x;
         bound = stack[top].y;
     }}",
-                stack = l.stack,
-                root = l.nodes,
-                inner = l.nodes + NODE,
-                order = l.order,
-                mask = (1u32 << LEAF_SHIFT) - 1,
-                leaf = evaluate(&format!("{t}4(first + i)"), "                    "),
-            )
-            .unwrap();
-        }
-        writeln!(out, "    return best;\n}}\n").unwrap();
+        stack = l.stack,
+        root = l.nodes,
+        inner = l.nodes + NODE,
+        order = l.order,
+        mask = (1u32 << LEAF_SHIFT) - 1,
+        leaf = evaluate(&format!("{t}4(first + i)"), "                    ", &keep),
+    )
+    .unwrap();
+    walk
+}
+
+/// The text that evaluates the member of `entry` for variant `v` and keeps it in `best` if it
+/// is nearer (or as near and earlier), then runs `keep`.
+fn offer(v: &Variant, name: &str, entry: &str, indent: &str, keep: &str) -> String {
+    let (get, best_d) = ((v.distance)("s"), (v.distance)("best"));
+    let suffix = v.suffix;
+    format!(
+        "{indent}let e = {entry};
+{indent}let m = u32(e.x);
+{indent}let s = {name}_member{suffix}(p, e);
+{indent}if {get} < {best_d} || ({get} == {best_d} && m < best_m) {{
+{indent}    best = s;
+{indent}    best_m = m;
+{indent}}}
+{keep}"
+    )
+}
+
+/// A union's near sets ([`sdf_dsl::program::group::Group::near`]): the widening's terms,
+/// rounded up (`Bound::near_widening`).
+struct NearSets {
+    /// Twice the radius, and a little more.
+    radius_twice: f32,
+    /// Four times the root's margin.
+    margin: f32,
+    /// The largest magnitude of the root box's corners.
+    magnitude: f32,
+}
+
+impl NearSets {
+    fn of(group: &Group) -> Option<NearSets> {
+        let root = group.nodes.first().filter(|_| group.near())?;
+        let b = root.bound.aabb()?;
+        Some(NearSets {
+            radius_twice: up(root.bound.near_widening(0.0, 0.0) - 4.0 * root.bound.margin()),
+            margin: up(4.0 * root.bound.margin()),
+            magnitude: up(b.min.abs().max(b.max.abs()).max_element()),
+        })
     }
+}
+
+/// `{name}_near(p, q)`: the union's distance while a normal asks for near sets (the
+/// mirror's `Near`): where `{p}near_mode` is 2 and `q` lies within `NEAR_RADIUS` of where the
+/// set was collected, the nearest of the unbounded members and the set's; else its walk,
+/// widened and keeping the set where the mode is 1.
+fn write_near(out: &mut String, name: &str, p: &str, l: &Layout, v: &Variant, near: &NearSets) {
+    let set = format!("{name}_near_set");
+    let walk = union_walk(v, name, p, l, Some(&set));
+    writeln!(
+        out,
+        "// The members that may be the nearest within `NEAR_RADIUS` of `{set}_at`: those of `{set}`
+// (their entries, the value at `{set}_at` in `w`) at most `{set}_limit` there; a length past
+// {NEAR_CAPACITY} means more were near.
+var<private> {set}: array<vec4<f32>, {NEAR_CAPACITY}>;
+var<private> {set}_len: u32;
+var<private> {set}_at: vec3<f32>;
+var<private> {set}_limit: f32;
+
+fn {name}_near(p: vec3<f32>, q: vec3<f32>) -> f32 {{
+    if {p}near_mode == 2u && {set}_len <= {NEAR_CAPACITY}u && length(q - {set}_at) <= {radius} {{
+        // The walk's choice among them: the nearest, the earlier on ties.
+        var best = {HUGE};
+        var best_m = 4294967295u;
+        for (var i = 0u; i < {ub_len}u; i++) {{
+{unbounded}        }}
+        for (var i = 0u; i < {set}_len; i++) {{
+            if {set}[i].w <= {set}_limit {{
+{kept}            }}
+        }}
+        return best;
+    }}
+    var widening = 0.0;
+    if {p}near_mode == 1u {{
+        {set}_len = 0u;
+        let qm = max(abs(q.x), max(abs(q.y), abs(q.z)));
+        widening = {radius_twice} + {margin} * (1.0 + max(qm, {magnitude}));
+    }}
+{walk}
+    if widening > 0.0 {{
+        {set}_at = q;
+        {set}_limit = best + widening;
+    }}
+    return best;
+}}
+",
+        radius = literal(up(NEAR_RADIUS)),
+        radius_twice = literal(near.radius_twice),
+        margin = literal(near.margin),
+        magnitude = literal(near.magnitude),
+        ub_len = l.unbounded_len,
+        unbounded = offer(v, name, &format!("{}4({}u + i)", l.table, l.unbounded), "            ", ""),
+        kept = offer(v, name, &format!("{set}[i]"), "                ", ""),
+    )
+    .unwrap();
 }
 
 /// `{name}_link(acc, s)` and `{name}_link_d(a, b)`: one link of the smooth union's chain, as

@@ -44,6 +44,11 @@ pub struct WgslOptions {
     /// primitive, and nothing is counted as it runs. Off by default: standalone functions
     /// count nothing.
     pub count: bool,
+    /// Let the normal's samples evaluate only the members near its point, for the unions
+    /// that keep near sets (`sdf_dsl::program::group::Group::near`): the module declares
+    /// `var<private> {prefix}near_mode: u32` where one does ([`SceneWgsl::near`]). Off by
+    /// default: standalone functions are stateless.
+    pub near: bool,
 }
 
 /// Where the scene's table (its groups' members and bounds) lives.
@@ -76,6 +81,7 @@ impl Default for WgslOptions {
             gradient: false,
             table: TableBinding::Const,
             count: false,
+            near: false,
         }
     }
 }
@@ -125,6 +131,8 @@ pub struct SceneWgsl {
     pub uniforms: Option<UniformLayout>,
     /// The table of the scene's groups, if it has any.
     pub table: Option<SceneTable>,
+    /// Whether some union keeps near sets, driven by `{prefix}near_mode` ([`WgslOptions::near`]).
+    pub near: bool,
 }
 
 /// Prints the scene's functions and validates them with naga.
@@ -205,10 +213,9 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
         program,
         &used,
         uniforms.as_ref(),
-        p,
         &table_at,
         counter.as_deref(),
-        options.gradient,
+        options,
     );
     let table = (!groups.table.is_empty()).then(|| {
         let binding = match options.table {
@@ -317,6 +324,7 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
         sdf_grad,
         uniforms,
         table,
+        near: groups.near,
     })
 }
 

@@ -17,6 +17,7 @@ pub use bound::{Accuracy, Bounded, CpuF32, MaybeBool, WgslF32};
 pub use dual::Dual;
 pub use interval::{Interval, TriBool};
 pub use lane::{Lane, Real};
+pub use pruned::Near;
 
 use crate::program::{Binary, Id, Inst, Program, Unary};
 
@@ -273,6 +274,22 @@ impl<T: Lane> Evaluator<'_, T> {
             }
         }
         tape.roots.iter().map(|r| self.slots[r.index()])
+    }
+
+    /// What the unions that keep near sets do at the next points (`Near::Off` to begin
+    /// with): for a normal, collect at its point, then use the set at its samples.
+    pub fn set_near(&mut self, near: Near) {
+        self.scratch.near = near;
+    }
+
+    /// Whether some union of the tape keeps near sets ([`Near`]) in this evaluator's lanes.
+    pub fn keeps_near_sets(&self) -> bool {
+        T::PRUNES
+            && self
+                .tape
+                .pruning
+                .as_ref()
+                .is_some_and(|p| p.keeps_near_sets())
     }
 
     /// The first output (the distance).

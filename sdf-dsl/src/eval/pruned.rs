@@ -22,7 +22,10 @@
 use glam::DVec3;
 
 use super::{Lane, Lanes, Tape, Value, Wanted, apply};
-use crate::program::group::{Combine, Group, Node, NodeKind, Outside, SHELL_WIDTH, SMOOTH_SLACK};
+use crate::program::group::{
+    Bound, Combine, Group, NEAR_CAPACITY, NEAR_RADIUS, Node, NodeKind, Outside, SHELL_WIDTH,
+    SMOOTH_SLACK,
+};
 use crate::program::{Id, Program};
 
 /// What a pruned evaluation of a Tape runs: its instructions outside the groups, in order,
@@ -57,6 +60,9 @@ struct GroupTape {
     smooth: Option<(f64, Tape)>,
     /// Whether the smooth union's walk may restart ([`Group::restarts`]).
     restarts: bool,
+    /// The root's bound and its box's magnitude, where the union keeps near sets
+    /// ([`Group::near`]).
+    near: Option<(Bound, f64)>,
 }
 
 /// Scratch space of a pruned evaluation, reused from point to point.
@@ -67,6 +73,34 @@ pub(super) struct Scratch<T: Lane> {
     /// The smooth union's descent: the root's bound, then at each level the bounds of the two
     /// children of the node it went through ([`GroupTape::shell`]).
     descent: Descent,
+    /// What the unions' walks do with their near sets, and the sets, a group each.
+    pub(super) near: Near,
+    near_sets: Vec<NearSet>,
+}
+
+/// What the unions that keep near sets ([`Group::near`]) do at the next points evaluated: the
+/// group module's comment says why a near set gives the walk's distance bit for bit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Near {
+    /// Walk.
+    #[default]
+    Off,
+    /// Walk, opening every node that a member near the point could lie under, and keep those
+    /// members.
+    Collect,
+    /// Within [`NEAR_RADIUS`] of where the set was collected, evaluate only its members (and
+    /// the unbounded ones); elsewhere, walk.
+    Use,
+}
+
+/// A union's members that may be the nearest within [`NEAR_RADIUS`] of `at`: those of `members`
+/// whose value there is at most `limit` (none if more than [`NEAR_CAPACITY`] were kept).
+#[derive(Clone, Debug, Default)]
+struct NearSet {
+    at: DVec3,
+    limit: f64,
+    members: Vec<(u32, f64)>,
+    overflow: bool,
 }
 
 /// What a smooth union's shell walk learnt on its descent, so that its folds test no node
@@ -88,6 +122,8 @@ impl<T: Lane> Scratch<T> {
             bools: vec![T::truth(false); n],
             stack: Vec::new(),
             descent: Descent::default(),
+            near: Near::Off,
+            near_sets: vec![NearSet::default(); pruning.map_or(0, |p| p.groups.len())],
         }
     }
 }
@@ -129,6 +165,11 @@ impl Pruning {
         })
     }
 
+    /// Whether some group keeps near sets ([`Group::near`]).
+    pub(super) fn keeps_near_sets(&self) -> bool {
+        self.groups.iter().any(|g| g.near.is_some())
+    }
+
     /// Runs the schedule at `point`; returns the primitive evaluations it made.
     pub(super) fn run<T: Lane>(
         &self,
@@ -143,10 +184,10 @@ impl Pruning {
         for &step in &self.steps {
             match step {
                 Step::Inst(i) => exec(tape, i as usize, point, params, slots, bools),
-                Step::Group(g) => {
-                    let g = &self.groups[g as usize];
+                Step::Group(index) => {
+                    let g = &self.groups[index as usize];
                     let q = slots[g.point.index()];
-                    let (d, c) = g.eval(point, q, params, scratch, &mut count);
+                    let (d, c) = g.eval(index as usize, point, q, params, scratch, &mut count);
                     slots[g.distance.index()] = d;
                     if let Some(color) = g.color {
                         slots[color.index()] = c;
@@ -210,6 +251,13 @@ impl GroupTape {
             order: group.order.clone(),
             smooth,
             restarts: group.restarts().is_some(),
+            near: group.nodes.first().filter(|_| group.near()).map(|root| {
+                let b = root
+                    .bound
+                    .aabb()
+                    .expect("a union's tree holds bounded members");
+                (root.bound, b.min.abs().max(b.max.abs()).max_element())
+            }),
         }
     }
 
@@ -218,6 +266,7 @@ impl GroupTape {
     /// member's primitives and every bound test in `count`.
     fn eval<T: Lane>(
         &self,
+        index: usize,
         point: &Lanes<T>,
         q: Lanes<T>,
         params: &[T],
@@ -232,18 +281,39 @@ impl GroupTape {
         let result = match &self.smooth {
             None => {
                 // The nearest member, the earlier on ties, nearer subtrees first.
-                let mut stack = std::mem::take(&mut scratch.stack);
-                stack.clear();
                 let mut best: Option<Nearest<T>> = None;
                 for &m in &self.unbounded {
                     let (d, c) = self.member(m, point, params, scratch, count);
                     Nearest::offer(&mut best, m, d, c);
                 }
+                let near = self.near.map_or(Near::Off, |_| scratch.near);
+                let mut set = std::mem::take(&mut scratch.near_sets[index]);
+                if near == Near::Use && !set.overflow && (at - set.at).length() <= NEAR_RADIUS {
+                    for &(m, _) in set.members.iter().filter(|&&(_, v)| v <= set.limit) {
+                        let (d, c) = self.member(m, point, params, scratch, count);
+                        Nearest::offer(&mut best, m, d, c);
+                    }
+                    scratch.near_sets[index] = set;
+                    return best
+                        .map(|b| (b.distance, b.color))
+                        .expect("a group has members");
+                }
+                // Collecting, the walk opens what a member near the point may lie under.
+                let widening = match (near, self.near) {
+                    (Near::Collect, Some((root, magnitude))) => {
+                        set.members.clear();
+                        set.overflow = false;
+                        root.near_widening(at.abs().max_element(), magnitude)
+                    }
+                    _ => 0.0,
+                };
+                let mut stack = std::mem::take(&mut scratch.stack);
+                stack.clear();
                 if !self.nodes.is_empty() {
                     stack.push((0, lower(0, count)));
                 }
                 while let Some((n, bound)) = stack.pop() {
-                    if best.as_ref().is_some_and(|b| bound > b.value) {
+                    if best.as_ref().is_some_and(|b| bound > b.value + widening) {
                         continue;
                     }
                     match self.nodes[n as usize].kind {
@@ -251,6 +321,16 @@ impl GroupTape {
                             for &m in self.leaf(first, len) {
                                 let (d, c) = self.member(m, point, params, scratch, count);
                                 Nearest::offer(&mut best, m, d, c);
+                                let value = d[0].value();
+                                if widening > 0.0
+                                    && best.as_ref().is_some_and(|b| value <= b.value + widening)
+                                {
+                                    if set.members.len() < NEAR_CAPACITY {
+                                        set.members.push((m, value));
+                                    } else {
+                                        set.overflow = true;
+                                    }
+                                }
                             }
                         }
                         NodeKind::Inner(a, b) => {
@@ -264,6 +344,11 @@ impl GroupTape {
                     }
                 }
                 scratch.stack = stack;
+                if widening > 0.0 {
+                    set.at = at;
+                    set.limit = best.as_ref().map_or(f64::INFINITY, |b| b.value + widening);
+                }
+                scratch.near_sets[index] = set;
                 best.map(|b| (b.distance, b.color))
             }
             Some((k, link)) => {

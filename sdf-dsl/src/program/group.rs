@@ -30,6 +30,14 @@
 //!   `h` comes out exactly 0 and the colour's blend weight exactly 0, so the link returns the
 //!   running distance and colour unchanged, bit for bit. The fold runs in source order (the
 //!   smooth minimum is not associative) and a node is skipped only when all its members are.
+//! - **Near sets, for the normal.** A normal samples the field at points within a hair of
+//!   one point. Where every member of a union moves by at most the distance its point moves,
+//!   one walk at that point, which opens every node and keeps every member whose bound or
+//!   value lies within [`Bound::near_widening`] of the least value, finds every member that
+//!   can be the nearest anywhere within [`NEAR_RADIUS`] (a member left out lies farther, at
+//!   every such point, than the nearest at the centre does there). The samples evaluate only
+//!   those ([`NEAR_CAPACITY`] at most, else they walk), so the distance is the walk's bit for
+//!   bit at each. The normal's six walks become one.
 //! - **Restarts: the shell walk.** The chain forgets everything before a member that lies `k`
 //!   (and the slack) below the running value: `h` and the blend weight come out exactly 0 and
 //!   1, and the link returns that member's distance and colour exactly (the blend is `select(m
@@ -76,6 +84,14 @@ pub const SMOOTH_SLACK: f64 = 1.0 / 65536.0;
 /// (measured on the 1,000-atom molecule at 64 x 48: 5 and 7 do as well, 4 and 8 worse).
 pub const SHELL_WIDTH: f64 = 6.0;
 
+/// How far from the point where a union collected its near set that set holds, in the group's
+/// frame: twice the normal's step, since its samples lie within √3 of a step of the point it
+/// differentiates at (`sdf_march::shade::gradient_estimate`).
+pub const NEAR_RADIUS: f64 = 0.002;
+
+/// The most members a near set holds; a union with more near a point walks at each sample.
+pub const NEAR_CAPACITY: usize = 8;
+
 /// How a group's members combine.
 #[derive(Clone, Debug)]
 pub enum Combine {
@@ -94,6 +110,8 @@ pub struct Bound {
     aabb: Option<Aabb>,
     growth: f64,
     exact: bool,
+    /// Whether the field moves by at most the distance its point moves (exact, or a bound).
+    lipschitz_one: bool,
     margin: f64,
 }
 
@@ -109,6 +127,7 @@ impl Bound {
             aabb: info.aabb.filter(|b| !b.is_empty() && info.growth > 0.0),
             growth: info.growth,
             exact: info.exactness == Exactness::Exact,
+            lipschitz_one: info.exactness != Exactness::NotBound,
             margin: MARGIN + TRIG_MARGIN * trig as f64,
         }
     }
@@ -118,6 +137,7 @@ impl Bound {
             aabb: a.aabb.zip(b.aabb).map(|(x, y)| x.hull(y)),
             growth: a.growth.min(b.growth),
             exact: a.exact && b.exact,
+            lipschitz_one: a.lipschitz_one && b.lipschitz_one,
             margin: a.margin.max(b.margin),
         }
     }
@@ -142,6 +162,16 @@ impl Bound {
     /// [`TRIG_MARGIN`] for each `sin` or `cos` of the member (the most of any member of a node).
     pub fn margin(&self) -> f64 {
         self.margin
+    }
+
+    /// How far past the least value at a point `q` a member's value or bound may lie and the
+    /// member still be the nearest at some point within [`NEAR_RADIUS`] of `q` ([`Group::near`]):
+    /// the radius twice (once for the member, once for the nearest, each moving at most that
+    /// far, and the bound's own margin moving it by 2^-10 of that), and four times the rounding
+    /// its margin allows at the larger of `q`'s and the box's magnitudes, `qm` and
+    /// `magnitude`.
+    pub fn near_widening(&self, qm: f64, magnitude: f64) -> f64 {
+        2.0 * NEAR_RADIUS * (1.0 + 1.0 / 1024.0) + 4.0 * self.margin * (1.0 + qm.max(magnitude))
     }
 
     /// The box, where a smooth union of the members under this bound may restart its fold:
@@ -386,6 +416,13 @@ impl Group {
             Combine::SmoothUnion { .. } => self.nodes.first()?.bound.restarts(),
             Combine::Union => None,
         }
+    }
+
+    /// Whether the group keeps a near set for the normal (the module comment): a union with
+    /// a tree whose members each move by at most the distance their point moves.
+    pub fn near(&self) -> bool {
+        matches!(self.combine, Combine::Union)
+            && self.nodes.first().is_some_and(|n| n.bound.lipschitz_one)
     }
 
     /// The primitives of all members.
