@@ -693,7 +693,7 @@ fn union_walk(v: &Variant, name: &str, p: &str, l: &Layout, near: Option<&str>) 
         Some(set) => format!(
             "                    if widening > 0.0 && {get} <= {best_d} + widening {{
                         if {set}_len < {NEAR_CAPACITY}u {{
-                            {set}[{set}_len] = vec4<f32>(e.xyz, {get});
+                            {set}[{set}_len] = vec2<f32>(f32(first + i), {get});
                         }}
                         {set}_len = min({set}_len + 1u, {NEAR_CAPACITY}u + 1u);
                     }}
@@ -808,9 +808,9 @@ fn write_near(out: &mut String, name: &str, p: &str, l: &Layout, v: &Variant, ne
     writeln!(
         out,
         "// The members that may be the nearest within `NEAR_RADIUS` of `{set}_at`: those of `{set}`
-// (their entries, the value at `{set}_at` in `w`) at most `{set}_limit` there; a length past
+// (their entries' rows, and the value at `{set}_at`) at most `{set}_limit` there; a length past
 // {NEAR_CAPACITY} means more were near.
-var<private> {set}: array<vec4<f32>, {NEAR_CAPACITY}>;
+var<private> {set}: array<vec2<f32>, {NEAR_CAPACITY}>;
 var<private> {set}_len: u32;
 var<private> {set}_at: vec3<f32>;
 var<private> {set}_limit: f32;
@@ -823,7 +823,7 @@ fn {name}_near(p: vec3<f32>, q: vec3<f32>) -> f32 {{
         for (var i = 0u; i < {ub_len}u; i++) {{
 {unbounded}        }}
         for (var i = 0u; i < {set}_len; i++) {{
-            if {set}[i].w <= {set}_limit {{
+            if {set}[i].y <= {set}_limit {{
 {kept}            }}
         }}
         return best;
@@ -848,7 +848,7 @@ fn {name}_near(p: vec3<f32>, q: vec3<f32>) -> f32 {{
         magnitude = literal(near.magnitude),
         ub_len = l.unbounded_len,
         unbounded = offer(v, name, &format!("{}4({}u + i)", l.table, l.unbounded), "            ", ""),
-        kept = offer(v, name, &format!("{set}[i]"), "                ", ""),
+        kept = offer(v, name, &format!("{}4(u32({set}[i].x))", l.table), "                ", ""),
     )
     .unwrap();
 }
