@@ -37,17 +37,10 @@ impl Tapes {
     }
 
     pub fn field<F: Float>(&self, params: &[f32]) -> Field<'_, F> {
-        // Only the distance keeps near sets, as in the kernels.
-        let (mut colored, mut gradient) = (
-            self.colored.evaluator_with(params),
-            self.distance.evaluator_with(params),
-        );
-        colored.set_near(Near::Off);
-        gradient.set_near(Near::Off);
         Field {
             distance: self.distance.evaluator_with(params),
-            colored,
-            gradient,
+            colored: self.colored.evaluator_with(params),
+            gradient: self.distance.evaluator_with(params),
             evaluations: 0,
         }
     }
@@ -73,18 +66,15 @@ impl<F: Float> Field<'_, F> {
     /// unions keep them (`sdf_dsl::program::group`: the distances are the walks' bit for bit).
     /// The walk at `p` is not an evaluation of its own; its costs are counted.
     pub fn near<R>(&mut self, p: F::V3, samples: impl FnOnce(&mut Self) -> R) -> R {
-        if self.distance.keeps_near_sets() {
-            self.distance.set_near(Near::Begin);
-            self.distance.eval_distance(F::array(p));
-            self.distance.set_near(Near::Auto);
+        if !self.distance.keeps_near_sets() {
+            return samples(self);
         }
-        samples(self)
-    }
-
-    /// Starts a pixel or a cone of the pre-pass: forgets the near sets, as an invocation of
-    /// the kernel starts without them, so that the mirror counts what the kernel does.
-    pub fn restart(&mut self) {
-        self.distance.reset_near();
+        self.distance.set_near(Near::Collect);
+        self.distance.eval_distance(F::array(p));
+        self.distance.set_near(Near::Use);
+        let out = samples(self);
+        self.distance.set_near(Near::Off);
+        out
     }
 
     /// The surface colour at `p`.
@@ -137,7 +127,6 @@ pub fn render_with_progress<F: Float>(
                 .map(|x| {
                     let [tx, ty] = prepass::tile_of(x, y);
                     let start = starts.tiles.get((ty * across + tx) as usize).map(|s| s.0);
-                    field.restart();
                     pixel_from(&mut field, view, &marching, x, y, start.unwrap_or(F::ZERO))
                 })
                 .collect();
@@ -183,7 +172,6 @@ fn tile_starts<F: Float>(tapes: &Tapes, view: &View, marching: &Marching) -> Til
             let row = (0..across)
                 .map(|tx| {
                     let (axis, spread) = prepass::cone::<F>(view, [tx, ty]);
-                    field.restart();
                     prepass::start(|p| field.distance(p), origin, axis, spread, marching)
                 })
                 .collect::<Vec<_>>();
@@ -206,7 +194,6 @@ pub fn pixel<F: Float>(
     x: u32,
     y: u32,
 ) -> Pixel<F> {
-    field.restart();
     let (start, _) = prepass::pixel_start(|p| field.distance(p), view, marching, x, y);
     pixel_from(field, view, marching, x, y, start)
 }

@@ -775,24 +775,20 @@ fn an_f32_chain_of_smooth_unions_drifts_less_than_its_allowance() {
 
 /// A normal's samples evaluated from the near sets collected at its point read the walks'
 /// distances bit for bit, in f32 and f64, at points near the surfaces and away from them, and
-/// beyond `NEAR_RADIUS` (where the union walks again, and collects another set where it is
-/// near a surface); and on a grid of 1,000 they cost a small part of six walks (the set's
-/// members each, no tests).
+/// beyond `NEAR_RADIUS` (where the union walks again); and on a grid of 1,000 they cost a
+/// small part of six walks (the set's members each, no tests).
 #[test]
 fn near_sets_give_the_walks_distances_at_a_normals_samples() {
     fn check<T: Lane>(tape: &Tape, points: &[[f64; 3]]) -> (u64, u64) {
         let (mut walk, mut near) = (tape.evaluator::<T>(), tape.evaluator::<T>());
         assert!(near.keeps_near_sets() && walk.keeps_near_sets());
-        walk.set_near(Near::Off);
         let lanes = |p: [f64; 3]| p.map(|c| T::from_f32(c as f32));
-        // The normal's step.
-        let h = sdf_dsl::program::group::NEAR_RADIUS / 4.0;
+        let h = sdf_dsl::program::group::NEAR_RADIUS / 2.0;
         let (mut walked, mut from_sets) = (0, 0);
         for &p in points {
-            near.reset_near();
-            near.set_near(Near::Begin);
+            near.set_near(Near::Collect);
             near.eval_distance(lanes(p));
-            near.set_near(Near::Auto);
+            near.set_near(Near::Use);
             // The six samples of central differences, the tetrahedron's four, and a point
             // beyond the radius.
             let mut samples: Vec<[f64; 3]> = (0..6)
@@ -810,11 +806,7 @@ fn near_sets_give_the_walks_distances_at_a_normals_samples() {
             ] {
                 samples.push([0, 1, 2].map(|i| p[i] + k[i] * h));
             }
-            samples.push([
-                p[0] + 2.5 * sdf_dsl::program::group::NEAR_RADIUS,
-                p[1],
-                p[2],
-            ]);
+            samples.push([p[0] + 3.0 * h, p[1], p[2]]);
             for s in samples {
                 let (before_walk, before_set) =
                     (walk.primitive_evaluations, near.primitive_evaluations);
@@ -829,6 +821,7 @@ fn near_sets_give_the_walks_distances_at_a_normals_samples() {
                 walked += walk.primitive_evaluations - before_walk;
                 from_sets += near.primitive_evaluations - before_set;
             }
+            near.set_near(Near::Off);
         }
         (walked, from_sets)
     }

@@ -63,15 +63,14 @@ fn field(p: vec3<f32>) -> f32 {
 }
 //#if near
 
-// A normal's samples lie within `NEAR_SPAN` of its point: the unions that keep near sets
-// collect one there unless theirs already holds around it, and evaluate only its members at
-// the samples (the mirror's `Field::near`, bit for bit the walks' distances). That walk is
-// no evaluation of its own; its costs are counted. (The colour is computed with the mode
-// at 2, walking as the mirror's does: a scene of one colour computes it from the distance.)
+// A normal's samples lie within `NEAR_RADIUS` of its point: the unions that keep near sets
+// walk once there and, at the samples, evaluate only the members near it (the mirror's
+// `Field::near`, bit for bit the walks' distances). That walk is no evaluation of its own;
+// its costs are counted. `scene_near_mode = 0u` ends it.
 fn near_begin(p: vec3<f32>) {
     scene_near_mode = 1u;
     _ = scene_sdf(p);
-    scene_near_mode = 0u;
+    scene_near_mode = 2u;
 }
 //#endif
 

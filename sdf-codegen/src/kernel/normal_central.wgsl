@@ -29,5 +29,6 @@ fn normal(p: vec3<f32>) -> vec3<f32> {
         }
     }
     //#endif
+    scene_near_mode = 0u; //#if near
     return safe_normalize(g);
 }

@@ -43,9 +43,7 @@ fn render_pixel(px: vec2<u32>) -> Pixel {
         let lit = AMBIENT + shadow * (DIFFUSE * diffuse + SPECULAR * specular); //#if shadows !occlusion
         let lit = AMBIENT * ao + shadow * (DIFFUSE * diffuse + SPECULAR * specular); //#if shadows occlusion
         evaluations += 1u;
-        scene_near_mode = 2u; //#if near
         color = scene_sdf_color(p).color * lit;
-        scene_near_mode = 0u; //#if near
         //#endif
     }
     // (The stages that read no records, the fragment's, leave it 0.)

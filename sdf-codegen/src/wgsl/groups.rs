@@ -30,8 +30,7 @@ use std::fmt::Write;
 use rustc_hash::FxHashMap as HashMap;
 
 use sdf_dsl::program::group::{
-    Bound, Combine, Group, NEAR_CAPACITY, NEAR_COLLECT_BELOW, NEAR_RADIUS, NEAR_SPAN, NodeKind,
-    SHELL_WIDTH, SMOOTH_SLACK,
+    Bound, Combine, Group, NEAR_CAPACITY, NEAR_RADIUS, NodeKind, SHELL_WIDTH, SMOOTH_SLACK,
 };
 use sdf_dsl::program::{Aabb, Id, Inst, Program, Ty};
 
@@ -202,9 +201,8 @@ pub(crate) fn print(
         if any_near {
             writeln!(
                 lower,
-                "// What the unions that keep near sets do (the mirror's `Near`): 0 read the set\n\
-                 // where it holds, else walk; 1 (a normal's point) collect one unless it holds\n\
-                 // near the point too (`near_begin`); 2 walk and leave the set be.\n\
+                "// What the unions that keep near sets do (the mirror's `Near`): 0 walk, 1 walk and\n\
+                 // collect, 2 use the set near where it was collected (`{p}near_begin`).\n\
                  var<private> {p}near_mode: u32;\n"
             )
             .unwrap();
@@ -641,32 +639,18 @@ fn write_union(
     l: &Layout,
     near: Option<&NearSets>,
 ) {
-    let set = format!("{name}_near_set");
     for v in &variants.0 {
         let (suffix, ty) = (v.suffix, &v.ty);
-        // The distance reads the near set where it holds, else walks, collecting a set where
-        // the mirror's `Near` says to (and keeps its last value, which says so).
-        let (hand_over, last) = match near {
-            Some(_) if suffix == "_d" => (
-                format!(
-                    "    if {p}near_mode != 2u && {set}_len <= {NEAR_CAPACITY}u && length(q - {set}_at) <= select({holds}, {holds_span}, {p}near_mode == 1u) {{
-        return {name}_from_set(p);
-    }}
-    if {p}near_mode == 1u || ({p}near_mode == 0u && {set}_last < {collect}) {{
-        return {name}_near(p, q);
-    }}
-",
-                    holds = literal(NEAR_RADIUS as f32),
-                    holds_span = literal((NEAR_RADIUS - NEAR_SPAN) as f32),
-                    collect = literal(NEAR_COLLECT_BELOW as f32),
-                ),
-                format!("    {set}_last = select({set}_last, best, {p}near_mode != 2u);\n"),
-            ),
-            _ => (String::new(), String::new()),
+        // The distance's walk hands over to the near walk while the normal asks for one.
+        let hand_over = match near {
+            Some(_) if suffix == "_d" => {
+                format!("    if {p}near_mode != 0u {{\n        return {name}_near(p, q);\n    }}\n")
+            }
+            _ => String::new(),
         };
         writeln!(
             out,
-            "fn {name}{suffix}(p: vec3<f32>, q: vec3<f32>) -> {ty} {{\n{hand_over}{}{last}    return best;\n}}\n",
+            "fn {name}{suffix}(p: vec3<f32>, q: vec3<f32>) -> {ty} {{\n{hand_over}{}    return best;\n}}\n",
             union_walk(v, name, p, l, None)
         )
         .unwrap();
@@ -814,55 +798,57 @@ impl NearSets {
     }
 }
 
-/// `{name}_near(p, q)`, the union's walk widened to collect its near set at `q` (the
-/// mirror's `Near`), and `{name}_from_set(p)`, its distance from that set where it holds: the
-/// nearest of the unbounded members and the set's.
+/// `{name}_near(p, q)`: the union's distance while a normal asks for near sets (the
+/// mirror's `Near`): where `{p}near_mode` is 2 and `q` lies within `NEAR_RADIUS` of where the
+/// set was collected, the nearest of the unbounded members and the set's; else its walk,
+/// widened and keeping the set where the mode is 1.
 fn write_near(out: &mut String, name: &str, p: &str, l: &Layout, v: &Variant, near: &NearSets) {
     let set = format!("{name}_near_set");
     let walk = union_walk(v, name, p, l, Some(&set));
     writeln!(
         out,
         "// The members that may be the nearest within `NEAR_RADIUS` of `{set}_at`: those of `{set}`
-// (their entries' rows, and the value at `{set}_at`) at most `{set}_limit` there; none where the
-// length is past {NEAR_CAPACITY} (not collected in this invocation, or more were near). And
-// the union's last value.
+// (their entries' rows, and the value at `{set}_at`) at most `{set}_limit` there; a length past
+// {NEAR_CAPACITY} means more were near.
 var<private> {set}: array<vec2<f32>, {NEAR_CAPACITY}>;
-var<private> {set}_len: u32 = {invalid}u;
+var<private> {set}_len: u32;
 var<private> {set}_at: vec3<f32>;
 var<private> {set}_limit: f32;
-var<private> {set}_last: f32 = {HUGE};
 
 fn {name}_near(p: vec3<f32>, q: vec3<f32>) -> f32 {{
-    {set}_len = 0u;
-    let widening = {radius_twice} + {margin} * (1.0 + max(max(abs(q.x), max(abs(q.y), abs(q.z))), {magnitude}));
-{walk}
-    {set}_at = q;
-    {set}_limit = best + widening;
-    {set}_last = best;
-    return best;
-}}
-
-fn {name}_from_set(p: vec3<f32>) -> f32 {{
-    // The walk's choice among them: the nearest, the earlier on ties.
-    var best = {HUGE};
-    var best_m = 4294967295u;
-    for (var i = 0u; i < {ub_len}u; i++) {{
-{unbounded}    }}
-    for (var i = 0u; i < {set}_len; i++) {{
-        if {set}[i].y <= {set}_limit {{
-{kept}        }}
+    if {p}near_mode == 2u && {set}_len <= {NEAR_CAPACITY}u && length(q - {set}_at) <= {radius} {{
+        // The walk's choice among them: the nearest, the earlier on ties.
+        var best = {HUGE};
+        var best_m = 4294967295u;
+        for (var i = 0u; i < {ub_len}u; i++) {{
+{unbounded}        }}
+        for (var i = 0u; i < {set}_len; i++) {{
+            if {set}[i].y <= {set}_limit {{
+{kept}            }}
+        }}
+        return best;
     }}
-    {set}_last = best;
+    var widening = 0.0;
+    if {p}near_mode == 1u {{
+        {set}_len = 0u;
+        let qm = max(abs(q.x), max(abs(q.y), abs(q.z)));
+        widening = {radius_twice} + {margin} * (1.0 + max(qm, {magnitude}));
+    }}
+{walk}
+    if widening > 0.0 {{
+        {set}_at = q;
+        {set}_limit = best + widening;
+    }}
     return best;
 }}
 ",
-        invalid = NEAR_CAPACITY + 1,
+        radius = literal(up(NEAR_RADIUS)),
         radius_twice = literal(near.radius_twice),
         margin = literal(near.margin),
         magnitude = literal(near.magnitude),
         ub_len = l.unbounded_len,
-        unbounded = offer(v, name, &format!("{}4({}u + i)", l.table, l.unbounded), "        ", ""),
-        kept = offer(v, name, &format!("{}4(u32({set}[i].x))", l.table), "            ", ""),
+        unbounded = offer(v, name, &format!("{}4({}u + i)", l.table, l.unbounded), "            ", ""),
+        kept = offer(v, name, &format!("{}4(u32({set}[i].x))", l.table), "                ", ""),
     )
     .unwrap();
 }

@@ -276,15 +276,10 @@ impl<T: Lane> Evaluator<'_, T> {
         tape.roots.iter().map(|r| self.slots[r.index()])
     }
 
-    /// What the unions that keep near sets do at the next points (`Near::Auto` to begin
-    /// with; `Near::Begin` for the point of a normal).
+    /// What the unions that keep near sets do at the next points (`Near::Off` to begin
+    /// with): for a normal, collect at its point, then use the set at its samples.
     pub fn set_near(&mut self, near: Near) {
         self.scratch.near = near;
-    }
-
-    /// Forgets the near sets, as each invocation of a kernel starts without them.
-    pub fn reset_near(&mut self) {
-        self.scratch.reset_near();
     }
 
     /// Whether some union of the tape keeps near sets ([`Near`]) in this evaluator's lanes.

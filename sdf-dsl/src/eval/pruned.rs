@@ -23,8 +23,8 @@ use glam::DVec3;
 
 use super::{Lane, Lanes, Tape, Value, Wanted, apply};
 use crate::program::group::{
-    Bound, Combine, Group, NEAR_CAPACITY, NEAR_COLLECT_BELOW, NEAR_RADIUS, NEAR_SPAN, Node,
-    NodeKind, Outside, SHELL_WIDTH, SMOOTH_SLACK,
+    Bound, Combine, Group, NEAR_CAPACITY, NEAR_RADIUS, Node, NodeKind, Outside, SHELL_WIDTH,
+    SMOOTH_SLACK,
 };
 use crate::program::{Id, Program};
 
@@ -82,42 +82,25 @@ pub(super) struct Scratch<T: Lane> {
 /// group module's comment says why a near set gives the walk's distance bit for bit.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Near {
-    /// Within [`NEAR_RADIUS`] of where its set was collected, a union evaluates only the set's
-    /// members (and the unbounded ones); elsewhere it walks, and collects a set on the way
-    /// where its last value was below [`NEAR_COLLECT_BELOW`] (a ray nearing a surface).
+    /// Walk.
     #[default]
-    Auto,
-    /// A normal at this point: a union collects a set here unless its set holds for every
-    /// point within [`NEAR_SPAN`] of it.
-    Begin,
-    /// Walk, and leave the sets be (the colour's and the gradient's evaluators, whose
-    /// kernel functions walk).
     Off,
+    /// Walk, opening every node that a member near the point could lie under, and keep those
+    /// members.
+    Collect,
+    /// Within [`NEAR_RADIUS`] of where the set was collected, evaluate only its members (and
+    /// the unbounded ones); elsewhere, walk.
+    Use,
 }
 
 /// A union's members that may be the nearest within [`NEAR_RADIUS`] of `at`: those of `members`
-/// whose value there is at most `limit`; none where `valid` is false (not collected since the
-/// evaluator's [`Near`] state was reset, or more than [`NEAR_CAPACITY`] were near).
+/// whose value there is at most `limit` (none if more than [`NEAR_CAPACITY`] were kept).
 #[derive(Clone, Debug, Default)]
 struct NearSet {
-    valid: bool,
     at: DVec3,
     limit: f64,
     members: Vec<(u32, f64)>,
-    /// The union's last value, whichever way it was computed (infinite after a reset).
-    last: f64,
-}
-
-impl NearSet {
-    fn reset(&mut self) {
-        self.valid = false;
-        self.last = f64::INFINITY;
-    }
-
-    /// Whether the set gives the union's distance at every point within `span` of `at`.
-    fn holds(&self, at: DVec3, span: f64) -> bool {
-        self.valid && (at - self.at).length() <= NEAR_RADIUS - span
-    }
+    overflow: bool,
 }
 
 /// What a smooth union's shell walk learnt on its descent, so that its folds test no node
@@ -139,21 +122,9 @@ impl<T: Lane> Scratch<T> {
             bools: vec![T::truth(false); n],
             stack: Vec::new(),
             descent: Descent::default(),
-            near: Near::Auto,
-            near_sets: vec![
-                NearSet {
-                    last: f64::INFINITY,
-                    ..NearSet::default()
-                };
-                pruning.map_or(0, |p| p.groups.len())
-            ],
+            near: Near::Off,
+            near_sets: vec![NearSet::default(); pruning.map_or(0, |p| p.groups.len())],
         }
-    }
-
-    /// Forgets every near set, as a kernel invocation starts without them: at each pixel and
-    /// each cone of the pre-pass, so that the mirror counts what the kernel does.
-    pub(super) fn reset_near(&mut self) {
-        self.near_sets.iter_mut().for_each(NearSet::reset);
     }
 }
 
@@ -280,18 +251,13 @@ impl GroupTape {
             order: group.order.clone(),
             smooth,
             restarts: group.restarts().is_some(),
-            // (A kernel's colour and gradient walk, so the mirror's do.)
-            near: group
-                .nodes
-                .first()
-                .filter(|_| group.near() && color.is_none())
-                .map(|root| {
-                    let b = root
-                        .bound
-                        .aabb()
-                        .expect("a union's tree holds bounded members");
-                    (root.bound, b.min.abs().max(b.max.abs()).max_element())
-                }),
+            near: group.nodes.first().filter(|_| group.near()).map(|root| {
+                let b = root
+                    .bound
+                    .aabb()
+                    .expect("a union's tree holds bounded members");
+                (root.bound, b.min.abs().max(b.max.abs()).max_element())
+            }),
         }
     }
 
@@ -320,26 +286,26 @@ impl GroupTape {
                     let (d, c) = self.member(m, point, params, scratch, count);
                     Nearest::offer(&mut best, m, d, c);
                 }
+                let near = self.near.map_or(Near::Off, |_| scratch.near);
                 let mut set = std::mem::take(&mut scratch.near_sets[index]);
-                let collect = match (self.near, scratch.near) {
-                    (None, _) | (_, Near::Off) => false,
-                    (Some(_), Near::Auto) if set.holds(at, 0.0) => {
-                        return self.read_near_set(index, set, best, point, params, scratch, count);
+                if near == Near::Use && !set.overflow && (at - set.at).length() <= NEAR_RADIUS {
+                    for &(m, _) in set.members.iter().filter(|&&(_, v)| v <= set.limit) {
+                        let (d, c) = self.member(m, point, params, scratch, count);
+                        Nearest::offer(&mut best, m, d, c);
                     }
-                    (Some(_), Near::Begin) if set.holds(at, NEAR_SPAN) => {
-                        return self.read_near_set(index, set, best, point, params, scratch, count);
-                    }
-                    (Some(_), Near::Auto) => set.last < NEAR_COLLECT_BELOW,
-                    (Some(_), Near::Begin) => true,
-                };
+                    scratch.near_sets[index] = set;
+                    return best
+                        .map(|b| (b.distance, b.color))
+                        .expect("a group has members");
+                }
                 // Collecting, the walk opens what a member near the point may lie under.
-                let widening = match self.near.filter(|_| collect) {
-                    Some((root, magnitude)) => {
+                let widening = match (near, self.near) {
+                    (Near::Collect, Some((root, magnitude))) => {
                         set.members.clear();
-                        set.valid = true;
+                        set.overflow = false;
                         root.near_widening(at.abs().max_element(), magnitude)
                     }
-                    None => 0.0,
+                    _ => 0.0,
                 };
                 let mut stack = std::mem::take(&mut scratch.stack);
                 stack.clear();
@@ -362,7 +328,7 @@ impl GroupTape {
                                     if set.members.len() < NEAR_CAPACITY {
                                         set.members.push((m, value));
                                     } else {
-                                        set.valid = false;
+                                        set.overflow = true;
                                     }
                                 }
                             }
@@ -381,9 +347,6 @@ impl GroupTape {
                 if widening > 0.0 {
                     set.at = at;
                     set.limit = best.as_ref().map_or(f64::INFINITY, |b| b.value + widening);
-                }
-                if scratch.near != Near::Off {
-                    set.last = best.as_ref().map_or(f64::INFINITY, |b| b.value);
                 }
                 scratch.near_sets[index] = set;
                 best.map(|b| (b.distance, b.color))
@@ -518,29 +481,6 @@ impl GroupTape {
             Running::Exact(result) => Some(result),
             _ => None,
         }
-    }
-
-    /// A union's distance at the scene's `point` from its near set (which holds there), the
-    /// unbounded members already in `best`: the nearest of them and the set's members.
-    #[allow(clippy::too_many_arguments)]
-    fn read_near_set<T: Lane>(
-        &self,
-        index: usize,
-        mut set: NearSet,
-        mut best: Option<Nearest<T>>,
-        point: &Lanes<T>,
-        params: &[T],
-        scratch: &mut Scratch<T>,
-        count: &mut u64,
-    ) -> (Lanes<T>, Lanes<T>) {
-        for &(m, _) in set.members.iter().filter(|&&(_, v)| v <= set.limit) {
-            let (d, c) = self.member(m, point, params, scratch, count);
-            Nearest::offer(&mut best, m, d, c);
-        }
-        let best = best.expect("a near set's union has members");
-        set.last = best.value;
-        scratch.near_sets[index] = set;
-        (best.distance, best.color)
     }
 
     fn leaf(&self, first: u32, len: u32) -> &[u32] {

@@ -85,17 +85,9 @@ pub const SMOOTH_SLACK: f64 = 1.0 / 65536.0;
 pub const SHELL_WIDTH: f64 = 6.0;
 
 /// How far from the point where a union collected its near set that set holds, in the group's
-/// frame: four times the normal's step, so that a set collected as a ray nears a surface
-/// also serves the normal at the hit a step or so on.
-pub const NEAR_RADIUS: f64 = 0.004;
-
-/// How far from its point a normal samples the field: √3 of its step of 0.001 (the
-/// tetrahedron's corners; `sdf_march::shade::gradient_estimate`), rounded up.
-pub const NEAR_SPAN: f64 = 0.0018;
-
-/// A union whose last value lay below this collects a near set at its next walk: a ray is
-/// nearing a surface, and its next few points and the normal will lie near each other.
-pub const NEAR_COLLECT_BELOW: f64 = 2.0 * NEAR_RADIUS;
+/// frame: twice the normal's step, since its samples lie within √3 of a step of the point it
+/// differentiates at (`sdf_march::shade::gradient_estimate`).
+pub const NEAR_RADIUS: f64 = 0.002;
 
 /// The most members a near set holds; a union with more near a point walks at each sample.
 pub const NEAR_CAPACITY: usize = 8;
