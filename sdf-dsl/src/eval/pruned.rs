@@ -415,7 +415,7 @@ impl GroupTape {
         let mut stack = std::mem::take(&mut scratch.stack);
         stack.clear();
         // The descent's nodes come with their bounds: the root, and both children of each
-        // node it went through (`on_path`, the next of which is `next`), level by level.
+        // node it went through, level by level (`next` is the next node of its path).
         let descent = std::mem::take(&mut scratch.descent);
         let known = |bound: f64| if self.restarts { bound } else { UNTESTED };
         stack.push((0, known(descent.root)));
