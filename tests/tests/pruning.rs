@@ -196,7 +196,8 @@ fn unpruned_renders_count_every_primitive_at_every_evaluation() {
 /// at 64 x 48 (it measured 292x), and 8 times on a molecule of 1,000 atoms blended by a chain
 /// of smooth unions (it measured 8.7x with the shell walk's restarts, its descent's bounds
 /// reused and its runs split by area; 6.9x before those two, 4.1x without restarts). The
-/// goal of 10x is for `sdf render` at 1920 x 1080, where it reads more (docs/BENCHMARKS.md). The grid's normals by the gradient prune
+/// goal of 10x is for `sdf render` at 1920 x 1080, where it reads more (docs/BENCHMARKS.md).
+/// The grid's normals by the gradient prune
 /// as well.
 #[test]
 fn pruning_evaluates_thirty_times_fewer_primitives_on_a_big_grid() {
@@ -783,6 +784,7 @@ fn near_sets_give_the_walks_distances_at_a_normals_samples() {
         let (mut walk, mut near) = (tape.evaluator::<T>(), tape.evaluator::<T>());
         assert!(near.keeps_near_sets() && walk.keeps_near_sets());
         let lanes = |p: [f64; 3]| p.map(|c| T::from_f32(c as f32));
+        // The normal's step.
         let h = sdf_dsl::program::group::NEAR_RADIUS / 2.0;
         let (mut walked, mut from_sets) = (0, 0);
         for &p in points {

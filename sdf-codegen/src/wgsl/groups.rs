@@ -202,7 +202,7 @@ pub(crate) fn print(
             writeln!(
                 lower,
                 "// What the unions that keep near sets do (the mirror's `Near`): 0 walk, 1 walk and\n\
-                 // collect, 2 use the set near where it was collected (`{p}near_begin`).\n\
+                 // collect, 2 use the set near where it was collected (`near_begin`).\n\
                  var<private> {p}near_mode: u32;\n"
             )
             .unwrap();
@@ -775,25 +775,22 @@ fn offer(v: &Variant, name: &str, entry: &str, indent: &str, keep: &str) -> Stri
     )
 }
 
-/// A union's near sets ([`sdf_dsl::program::group::Group::near`]): the widening's terms,
-/// rounded up (`Bound::near_widening`).
+/// A union's near sets ([`sdf_dsl::program::group::Group::near`]): the terms of the widening
+/// of the walk that collects them, rounded up.
 struct NearSets {
-    /// Twice the radius, and a little more.
-    radius_twice: f32,
-    /// Four times the root's margin.
-    margin: f32,
-    /// The largest magnitude of the root box's corners.
+    base: f32,
+    slope: f32,
     magnitude: f32,
 }
 
 impl NearSets {
     fn of(group: &Group) -> Option<NearSets> {
         let root = group.nodes.first().filter(|_| group.near())?;
-        let b = root.bound.aabb()?;
+        let w = root.bound.near_widening()?;
         Some(NearSets {
-            radius_twice: up(root.bound.near_widening(0.0, 0.0) - 4.0 * root.bound.margin()),
-            margin: up(4.0 * root.bound.margin()),
-            magnitude: up(b.min.abs().max(b.max.abs()).max_element()),
+            base: up(w.base),
+            slope: up(w.slope),
+            magnitude: up(w.magnitude),
         })
     }
 }
@@ -832,7 +829,7 @@ fn {name}_near(p: vec3<f32>, q: vec3<f32>) -> f32 {{
     if {p}near_mode == 1u {{
         {set}_len = 0u;
         let qm = max(abs(q.x), max(abs(q.y), abs(q.z)));
-        widening = {radius_twice} + {margin} * (1.0 + max(qm, {magnitude}));
+        widening = {base} + {slope} * (1.0 + max(qm, {magnitude}));
     }}
 {walk}
     if widening > 0.0 {{
@@ -843,8 +840,8 @@ fn {name}_near(p: vec3<f32>, q: vec3<f32>) -> f32 {{
 }}
 ",
         radius = literal(up(NEAR_RADIUS)),
-        radius_twice = literal(near.radius_twice),
-        margin = literal(near.margin),
+        base = literal(near.base),
+        slope = literal(near.slope),
         magnitude = literal(near.magnitude),
         ub_len = l.unbounded_len,
         unbounded = offer(v, name, &format!("{}4({}u + i)", l.table, l.unbounded), "            ", ""),

@@ -23,7 +23,7 @@ use glam::DVec3;
 
 use super::{Lane, Lanes, Tape, Value, Wanted, apply};
 use crate::program::group::{
-    Bound, Combine, Group, NEAR_CAPACITY, NEAR_RADIUS, Node, NodeKind, Outside, SHELL_WIDTH,
+    Combine, Group, NEAR_CAPACITY, NEAR_RADIUS, NearWidening, Node, NodeKind, Outside, SHELL_WIDTH,
     SMOOTH_SLACK,
 };
 use crate::program::{Id, Program};
@@ -60,9 +60,9 @@ struct GroupTape {
     smooth: Option<(f64, Tape)>,
     /// Whether the smooth union's walk may restart ([`Group::restarts`]).
     restarts: bool,
-    /// The root's bound and its box's magnitude, where the union keeps near sets
+    /// The widening of the walk that collects a near set, where the union keeps them
     /// ([`Group::near`]).
-    near: Option<(Bound, f64)>,
+    near: Option<NearWidening>,
 }
 
 /// Scratch space of a pruned evaluation, reused from point to point.
@@ -251,13 +251,11 @@ impl GroupTape {
             order: group.order.clone(),
             smooth,
             restarts: group.restarts().is_some(),
-            near: group.nodes.first().filter(|_| group.near()).map(|root| {
-                let b = root
-                    .bound
-                    .aabb()
-                    .expect("a union's tree holds bounded members");
-                (root.bound, b.min.abs().max(b.max.abs()).max_element())
-            }),
+            near: group
+                .nodes
+                .first()
+                .filter(|_| group.near())
+                .and_then(|root| root.bound.near_widening()),
         }
     }
 
@@ -300,10 +298,10 @@ impl GroupTape {
                 }
                 // Collecting, the walk opens what a member near the point may lie under.
                 let widening = match (near, self.near) {
-                    (Near::Collect, Some((root, magnitude))) => {
+                    (Near::Collect, Some(widening)) => {
                         set.members.clear();
                         set.overflow = false;
-                        root.near_widening(at.abs().max_element(), magnitude)
+                        widening.at(at.abs().max_element())
                     }
                     _ => 0.0,
                 };

@@ -92,6 +92,22 @@ pub const NEAR_RADIUS: f64 = 0.002;
 /// The most members a near set holds; a union with more near a point walks at each sample.
 pub const NEAR_CAPACITY: usize = 8;
 
+/// A union's near-set widening ([`Bound::near_widening`]) at a point whose largest coordinate
+/// magnitude is `qm`: `base + slope (1 + max(qm, magnitude))`, `magnitude` the largest of its
+/// box's corners (the kernel prints the three terms).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NearWidening {
+    pub base: f64,
+    pub slope: f64,
+    pub magnitude: f64,
+}
+
+impl NearWidening {
+    pub fn at(&self, qm: f64) -> f64 {
+        self.base + self.slope * (1.0 + qm.max(self.magnitude))
+    }
+}
+
 /// How a group's members combine.
 #[derive(Clone, Debug)]
 pub enum Combine {
@@ -164,14 +180,19 @@ impl Bound {
         self.margin
     }
 
-    /// How far past the least value at a point `q` a member's value or bound may lie and the
-    /// member still be the nearest at some point within [`NEAR_RADIUS`] of `q` ([`Group::near`]):
-    /// the radius twice (once for the member, once for the nearest, each moving at most that
-    /// far, and the bound's own margin moving it by 2^-10 of that), and four times the rounding
-    /// its margin allows at the larger of `q`'s and the box's magnitudes, `qm` and
-    /// `magnitude`.
-    pub fn near_widening(&self, qm: f64, magnitude: f64) -> f64 {
-        2.0 * NEAR_RADIUS * (1.0 + 1.0 / 1024.0) + 4.0 * self.margin * (1.0 + qm.max(magnitude))
+    /// How far past the least value at a point a member's value or bound may lie and the
+    /// member still be the nearest at some point within [`NEAR_RADIUS`] of it, for the
+    /// members under this bound ([`Group::near`]); `None` without a box.
+    pub fn near_widening(&self) -> Option<NearWidening> {
+        let b = self.aabb?;
+        Some(NearWidening {
+            // The radius twice: once for the member, once for the nearest, each moving at
+            // most that far, and the bound's own margin moving it by 2^-10 of that.
+            base: 2.0 * NEAR_RADIUS * (1.0 + 1.0 / 1024.0),
+            // Four times the rounding the margin allows.
+            slope: 4.0 * self.margin,
+            magnitude: b.min.abs().max(b.max.abs()).max_element(),
+        })
     }
 
     /// The box, where a smooth union of the members under this bound may restart its fold:
