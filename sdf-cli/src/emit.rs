@@ -97,6 +97,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 lighting: view.lighting,
                 method: view.settings.method,
                 stage,
+                // The runtime's compute, picture and trace kernels count their costs (their
+                // records and the picture's sums say so); the fragment stage has no records.
+                counts: stage != Stage::Fragment,
             },
         )
         .map(|k| k.source)
@@ -161,6 +164,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 lighting: view.lighting,
                 method: view.settings.method,
                 stage: Stage::Fragment,
+                counts: false,
             },
         )
         .map_err(codegen_failure)?;

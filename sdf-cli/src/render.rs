@@ -138,6 +138,8 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 lighting: view.lighting,
                 method: view.settings.method,
                 stage: Stage::Picture,
+                // The kernel of the picture written, which counts nothing.
+                counts: false,
             };
             emit_kernel(&program, &options)
                 .map_err(|e| Failure::runtime(format!("cannot print the scene's WGSL: {e}")))?;
@@ -199,8 +201,14 @@ pub fn run(args: Args) -> Result<(), Failure> {
     if stats {
         let figures = match (renderer.as_mut(), &single) {
             (Some(renderer), _) => {
+                // The costs from a frame that counts them; the frame's time from one more that
+                // does not, as every other frame is drawn (the counters cost on a pruned scene).
                 let counted = renderer.counted_picture(&view, picture)?;
-                Stats::of_picture(&program, &view, &counted, renderer.prunes(), &backend)
+                let timed = renderer.picture(&view, picture)?;
+                Stats {
+                    gpu_ms: Some(timed.timing.ms),
+                    ..Stats::of_picture(&program, &view, &counted, renderer.prunes(), &backend)
+                }
             }
             (_, Some(render)) => Stats::of_render(&program, &view, render, &backend),
             _ => return Err(Failure::runtime("the figures need the render's records")),

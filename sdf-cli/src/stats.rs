@@ -18,7 +18,8 @@ pub struct Stats {
     pub width: u32,
     pub height: u32,
     pub method: &'static str,
-    /// The frame on the GPU (null on the CPU).
+    /// The frame on the GPU, drawn without the cost counters as every uncounted frame is
+    /// (null on the CPU).
     pub gpu_ms: Option<f64>,
     /// Scene text to the picture kernel's validated WGSL (parse, lower, print, naga).
     pub wgsl_ms: f64,
@@ -52,7 +53,7 @@ impl Stats {
     }
 
     /// The figures of a counted GPU `picture` of `view` of `program`, by a kernel that
-    /// `pruned` or not; no times but its GPU ms.
+    /// `pruned` or not; no times but its GPU ms (which its counters are part of).
     pub fn of_picture(
         program: &Program,
         view: &View,

@@ -15,19 +15,27 @@ use sdf_dsl::program::Program;
 /// The tapes a render evaluates: the distance alone (marching, normals, shadows, and in
 /// dual numbers the gradient: pruned as the kernel's `sdf_grad` is, each group's walk of
 /// gradients deciding as its walk of distances does, so that the mirror evaluates and counts
-/// what the GPU does) and the distance with the colour (once per hit).
+/// what the GPU does) and the colour (once per hit: with the distance where the colour
+/// depends on the point, else alone, evaluating no shape, as the kernel's `scene_color`).
 pub struct Tapes {
     distance: Tape,
     colored: Tape,
+    color_varies: bool,
 }
 
 impl Tapes {
     /// The tapes of `program`, pruned if `prune` says so and it has groups.
     pub fn new(program: &Program, prune: bool) -> Tapes {
         let tape = if prune { Tape::new } else { Tape::unpruned };
+        let color_varies = program.color_varies();
+        let color = match color_varies {
+            true => Wanted::DistanceAndColor,
+            false => Wanted::Color,
+        };
         Tapes {
             distance: tape(program, Wanted::Distance),
-            colored: tape(program, Wanted::DistanceAndColor),
+            colored: tape(program, color),
+            color_varies,
         }
     }
 
@@ -41,6 +49,7 @@ impl Tapes {
             distance: self.distance.evaluator_with(params),
             colored: self.colored.evaluator_with(params),
             gradient: self.distance.evaluator_with(params),
+            color_varies: self.color_varies,
             evaluations: 0,
         }
     }
@@ -51,6 +60,7 @@ pub struct Field<'t, F: Float> {
     distance: Evaluator<'t, F>,
     colored: Evaluator<'t, F>,
     gradient: Evaluator<'t, Dual<F>>,
+    color_varies: bool,
     /// Evaluations so far (of the distance, the colour or the gradient: one each).
     pub evaluations: u32,
 }
@@ -77,20 +87,25 @@ impl<F: Float> Field<'_, F> {
         out
     }
 
-    /// The surface colour at `p`.
+    /// The surface colour at `p`: an evaluation where it depends on the point.
     pub fn color(&mut self, p: F::V3) -> F::V3 {
-        self.evaluations += 1;
-        let mut out = self.colored.eval(F::array(p)).skip(1);
+        self.evaluations += self.color_varies as u32;
+        let mut out = self
+            .colored
+            .eval(F::array(p))
+            .skip(self.color_varies as usize);
         out.next()
             .map_or(F::splat(F::ONE), |[r, g, b]| F::vec(r, g, b))
     }
 
     /// Primitive evaluations so far: every primitive formula and every bound test that ran,
-    /// in all three evaluators.
+    /// in all three evaluators (a colour that does not depend on the point runs none).
     pub fn primitive_evaluations(&self) -> u64 {
-        self.distance.primitive_evaluations
-            + self.colored.primitive_evaluations
-            + self.gradient.primitive_evaluations
+        let color = match self.color_varies {
+            true => self.colored.primitive_evaluations,
+            false => 0,
+        };
+        self.distance.primitive_evaluations + color + self.gradient.primitive_evaluations
     }
 
     /// The gradient at `p`, by forward-mode differentiation.

@@ -276,22 +276,30 @@ fn plane_depths_match_the_ray_plane_intersection_in_both_precisions() {
 
 #[test]
 fn each_normal_method_costs_what_it_says() {
-    let program = lower(&sphere(1.0)).expect("lowers");
-    // Central differences 6, the tetrahedron 4, the gradient 1; plus the colour, 1.
-    for (method, cost) in [
+    // Central differences 6, the tetrahedron 4, the gradient 1; plus the colour, 1 where it
+    // depends on the point (a union of two colours), none where it does not.
+    let one_colour = lower(&sphere(1.0)).expect("lowers");
+    let far = sphere(0.5)
+        .translate(vec3(0.0, 0.0, -40.0))
+        .color(vec3(0.0, 1.0, 0.0));
+    let two_colours = lower(&(sphere(1.0).color(vec3(1.0, 0.0, 0.0)) | far)).expect("lowers");
+    for ((method, cost), (program, color)) in [
         (NormalMethod::Central, 6),
         (NormalMethod::Tetrahedron, 4),
         (NormalMethod::Gradient, 1),
-    ] {
+    ]
+    .into_iter()
+    .flat_map(|m| [(m, (&one_colour, 0)), (m, (&two_colours, 1))])
+    {
         let mut v = View::sized(8, 6);
         v.lighting.normals = method;
-        let r = march::render::<f32>(&program, &v).expect("renders");
+        let r = march::render::<f32>(program, &v).expect("renders");
         let centre = r.pixel(4, 3);
         assert_eq!(centre.ray.outcome, Outcome::Hit);
         assert_eq!(
             centre.evaluations,
-            centre.ray.steps + cost + 1,
-            "{method:?}"
+            centre.ray.steps + cost + color,
+            "{method:?}, {color} for the colour"
         );
         // On a unit sphere at the origin the normal is the hit point.
         let rd = ray_dir(pixel_uv::<f32>(4, 3, 8, 6), &v.camera);

@@ -1,16 +1,18 @@
-//! Where the picture path's GPU time goes: the generated picture kernel with one thing
-//! changed at a time, on the standard set at 1920 x 1080, each variant's median GPU ms, its
-//! evaluations per pixel (counted by the variant itself) and how many pixels of its picture
-//! differ from the generated kernel's of the same method.
+//! Where the picture path's GPU time goes: the generated picture kernel, counting its costs,
+//! with one thing changed at a time, on the standard set at 1920 x 1080, each variant's
+//! median GPU ms, its evaluations per pixel (counted by the variant itself) and how many
+//! pixels of its picture differ from the generated kernel's of the same method.
 //!
 //! The variants of the chapter's loop ask what the picture path costs beyond the loop: the
-//! cost counters, the normal the other way (six calls where the kernel has the loop, the loop
-//! where it has six calls; the anchor writes six), the loop's bounds read from the uniform. The variants of the default ask what its pre-pass
-//! and its loop cost: the pre-pass run but its starts ignored; the loop without
-//! over-relaxation (ω = 1, so the overlap test folds away), the refinement kept: a correct
-//! marcher; and the cone marched by each workgroup's first thread, in the pixels' dispatch
-//! (the workgroup is the pre-pass's tile). Two floors say what a frame costs that marches
-//! nothing: every pixel written with a constant, alone and after the pre-pass.
+//! cost counters (the renderer's uncounted kernel, and the counted one with its evaluation
+//! counter alone taken out), the normal the other way (six calls where the kernel has the
+//! loop, the loop where it has six calls; the anchor writes six), the loop's bounds read from
+//! the uniform. The variants of the default ask what its pre-pass and its loop cost: the
+//! pre-pass run but its starts ignored; the loop without over-relaxation (ω = 1, so the
+//! overlap test folds away), the refinement kept: a correct marcher; and the cone marched by
+//! each workgroup's first thread, in the pixels' dispatch (the workgroup is the pre-pass's
+//! tile). Two floors say what a frame costs that marches nothing: every pixel written with a
+//! constant, alone and after the pre-pass.
 //!
 //! `cargo run --release -p sdf-runtime --example frame_costs [SCENE|all [WIDTHxHEIGHT]]` (on a
 //! real GPU; `scripts/device-bench` runs it).
@@ -44,7 +46,8 @@ fn main() {
         "{:<13} {:<40} {:>9} {:>9} {:>12} {:>9}",
         "scene", "variant", "GPU ms", "wall ms", "evals/pixel", "differ"
     );
-    let no_counters = [
+    // (The second is the colour's, in a kernel whose colour depends on the point.)
+    let counters = [
         (
             "    evaluations += 1u;\n    return scene_sdf(p);",
             "    return scene_sdf(p);",
@@ -98,18 +101,26 @@ fn main() {
         let lowered = sdf_runtime::dsl::lower(&scene.shape).expect("lowers");
         let program = gpu.kernel_program(&lowered, true);
         let lighting = Lighting::default();
-        let emit = |method| {
+        // Counted, so that each variant counts its own evaluations (the renderer draws
+        // uncounted frames with the kernel of `counts: false`, a variant of its own).
+        let emit_counted = |method, counts| {
             let options = KernelOptions {
                 lighting,
                 method,
                 stage: Stage::Picture,
+                counts,
             };
             emit_kernel(&program, &options).expect("emits").source
         };
+        let emit = |method| emit_counted(method, true);
         let view = View::of_scene(&scene, w, h);
         let sphere = emit(Method::Sphere);
         let adaptive = emit(Method::Adaptive);
         let (s, a) = (sphere.as_str(), adaptive.as_str());
+        let no_counters: Vec<(&str, &str)> = counters
+            .into_iter()
+            .filter(|(from, _)| s.contains(from))
+            .collect();
         // The normal the other way.
         let (other_normal, other_label) = if s.contains(in_a_loop) {
             ((in_a_loop, in_six_calls), "sphere, normal in six calls")
@@ -117,12 +128,18 @@ fn main() {
             ((in_six_calls, in_a_loop), "sphere, normal in a loop")
         };
         let mut both = vec![other_normal];
-        both.extend(no_counters);
+        both.extend(&no_counters);
         let mut lean = vec![unrelaxed];
-        lean.extend(no_counters);
+        lean.extend(&no_counters);
         // (label, kernel, method, pre-pass)
         let variants: Vec<(&str, String, Method, bool)> = vec![
             ("sphere", s.into(), Method::Sphere, false),
+            (
+                "sphere, uncounted (the renderer's)",
+                emit_counted(Method::Sphere, false),
+                Method::Sphere,
+                false,
+            ),
             (
                 "sphere, no counters",
                 edited(s, &no_counters),
@@ -154,6 +171,12 @@ fn main() {
                 false,
             ),
             ("adaptive (default)", a.into(), Method::Adaptive, true),
+            (
+                "adaptive, uncounted (the renderer's)",
+                emit_counted(Method::Adaptive, false),
+                Method::Adaptive,
+                true,
+            ),
             ("adaptive, no pre-pass", a.into(), Method::Adaptive, false),
             (
                 "floor with the pre-pass run",
@@ -227,7 +250,7 @@ fn main() {
             };
             let evaluations = picture
                 .costs
-                .filter(|_| !label.contains("no counters"))
+                .filter(|_| !label.contains("no counters") && !label.contains("uncounted"))
                 .map_or("-".to_string(), |c| {
                     format!("{:.2}", c.evaluations_per_pixel())
                 });

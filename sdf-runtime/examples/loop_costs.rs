@@ -54,6 +54,7 @@ fn main() {
                 lighting,
                 method,
                 stage: Stage::Compute,
+                counts: true,
             };
             emit_kernel(&program, &options).expect("emits")
         };

@@ -333,6 +333,7 @@ fn a_view_with_the_pre_pass_needs_the_kernels_prepass_entry_point() {
         lighting: view.lighting,
         method: view.settings.method,
         stage: sdf_codegen::kernel::Stage::Compute,
+        counts: true,
     };
     let wgsl = sdf_codegen::kernel::emit_kernel(&program, &options)
         .expect("emits")

@@ -17,8 +17,14 @@ fn all_options() -> Vec<KernelOptions> {
         ] {
             for shadows in [Shadows::Off, Shadows::Hard, Shadows::Soft] {
                 for occlusion in [false, true] {
-                    let stages = [Stage::Compute, Stage::Trace, Stage::Fragment];
-                    for (stage, method) in
+                    let stages = [
+                        (Stage::Compute, true),
+                        (Stage::Trace, true),
+                        (Stage::Fragment, false),
+                        (Stage::Picture, true),
+                        (Stage::Picture, false),
+                    ];
+                    for ((stage, counts), method) in
                         stages.into_iter().flat_map(|s| Method::ALL.map(|m| (s, m)))
                     {
                         out.push(KernelOptions {
@@ -30,6 +36,7 @@ fn all_options() -> Vec<KernelOptions> {
                                 occlusion,
                             },
                             stage,
+                            counts,
                         });
                     }
                 }
@@ -62,6 +69,7 @@ fn every_scene_of_the_catalogue_gives_a_valid_kernel() {
         },
         method: Method::Relaxed,
         stage: Stage::Compute,
+        counts: true,
     };
     for case in catalogue::all() {
         let program = case.program();
@@ -99,6 +107,7 @@ fn snapshots_of_kernel_variants() {
                 lighting: basic,
                 method: Method::Sphere,
                 stage: Stage::Compute,
+                counts: true,
             },
         ),
         (
@@ -108,6 +117,7 @@ fn snapshots_of_kernel_variants() {
                 lighting: shaded(NormalMethod::Tetrahedron, Shadows::Hard, false),
                 method: Method::Relaxed,
                 stage: Stage::Trace,
+                counts: true,
             },
         ),
         (
@@ -117,6 +127,16 @@ fn snapshots_of_kernel_variants() {
                 lighting: shaded(NormalMethod::Gradient, Shadows::Soft, true),
                 method: Method::Adaptive,
                 stage: Stage::Fragment,
+                counts: false,
+            },
+        ),
+        (
+            "picture_uncounted",
+            "sphere",
+            KernelOptions {
+                stage: Stage::Picture,
+                counts: false,
+                ..KernelOptions::default()
             },
         ),
     ];
@@ -146,6 +166,7 @@ fn the_kernel_holds_only_what_the_lighting_needs() {
             },
             method: Method::Sphere,
             stage: Stage::Compute,
+            counts: true,
         },
     )
     .expect("emits");
@@ -171,4 +192,57 @@ fn the_kernel_holds_only_what_the_lighting_needs() {
     for absent in ["NORMAL_STEP", "SOFT_SHADOW_K", "AO_SAMPLES", "OMEGA:"] {
         assert!(!basic.source.contains(absent), "basic holds {absent}");
     }
+}
+
+#[test]
+fn a_kernel_counts_only_where_asked_and_colours_without_evaluating_where_it_can() {
+    use sdf_dsl::prelude::*;
+    // A union of a hundred spheres, pruned, of one colour; and the same with two colours.
+    let spheres = |colored: bool| {
+        union_all((0..100).map(|i| {
+            let s = sphere(0.3).translate(vec3(i as f32, 0.0, 0.0));
+            match colored && i % 2 == 0 {
+                true => s.color(vec3(1.0, 0.0, 0.0)),
+                false => s,
+            }
+        }))
+    };
+    let code = |shape: &Shape, counts: bool| {
+        let program = sdf_dsl::lower(shape).expect("lowers");
+        assert!(!program.groups().is_empty(), "the union is a group");
+        let options = KernelOptions {
+            stage: Stage::Picture,
+            counts,
+            ..KernelOptions::default()
+        };
+        let source = emit_kernel(&program, &options).expect("emits").source;
+        // The code, without the comments.
+        source
+            .lines()
+            .map(|l| l.split_once("//").map_or(l, |(code, _)| code))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let one_colour = spheres(false);
+    let counted = code(&one_colour, true);
+    assert!(counted.contains("evaluations += 1u;"));
+    assert!(counted.contains("scene_primitive_evaluations += 1u;"));
+    let uncounted = code(&one_colour, false);
+    for counter in [
+        "evaluations +=",
+        "scene_primitive_evaluations",
+        "scene_primitive_count",
+    ] {
+        assert!(!uncounted.contains(counter), "{counter}");
+    }
+    // One colour: the shading takes it without walking the union; two: from the walk.
+    for kernel in [&counted, &uncounted] {
+        assert!(kernel.contains("color = scene_color(p) * lit;"));
+        let colour = kernel.split("fn scene_color(").nth(1).expect("scene_color");
+        let body = &colour[..colour.find("\n}").expect("its end")];
+        assert!(!body.contains("scene_sdf"), "{body}");
+    }
+    let two = code(&spheres(true), false);
+    let colour = two.split("fn scene_color(").nth(1).expect("scene_color");
+    assert!(colour[..colour.find("\n}").expect("its end")].contains("scene_sdf_color(p)"));
 }

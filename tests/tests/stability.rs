@@ -68,8 +68,8 @@ fn the_chapter_loop_fails_where_the_suite_says_it_does() {
         assert_eq!(r.accuracy.depth_error.max, 0.0, "{}", r.method);
         assert_eq!(
             r.accuracy.evaluations.max,
-            8.0 + per_tile("inside a solid", method, 1.0),
-            "{}: one step, six for the normal, one for the colour, and a share of the cones",
+            7.0 + per_tile("inside a solid", method, 1.0),
+            "{}: one step, six for the normal, and a share of the cones (the scene has one colour)",
             r.method
         );
     }

@@ -1,4 +1,4 @@
-//! The frame uniform, the evaluation counter, the guarded normalisation and the chapter's
+//! The frame uniform, the evaluation counter (tag `counts`), the guarded normalisation and the chapter's
 //! camera: `sdf_march::{View, Marching, ray_dir, pixel_uv}` and `Float::normalize`.
 //! (Lines starting `//!` are notes for this file; the kernel does not print them.)
 struct Frame {
@@ -34,8 +34,9 @@ struct Frame {
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 
-// Every evaluation of the scene, for the cost outputs.
-var<private> evaluations: u32;
+// Every evaluation of the scene, for the cost outputs (a kernel that counts nothing has
+// none: `KernelOptions::counts`).
+var<private> evaluations: u32; //#if counts
 
 //#if batch
 // 1 where the driver ended this invocation's loops early, else 0: llvmpipe stops every loop
@@ -58,7 +59,7 @@ fn loops_cut() -> u32 {
 
 //#endif
 fn field(p: vec3<f32>) -> f32 {
-    evaluations += 1u;
+    evaluations += 1u; //#if counts
     return scene_sdf(p);
 }
 //#if near

@@ -68,12 +68,30 @@ pub enum Pass {
     Depth = 2,
 }
 
-/// Which kernel to print.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+/// Which kernel to print (by default the compute stage of the default lighting and method,
+/// counting its costs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct KernelOptions {
     pub lighting: Lighting,
     pub method: Method,
     pub stage: Stage,
+    /// Count every evaluation and primitive evaluation (the records' costs, and the picture
+    /// stage's sums where `frame.count` asks). A kernel without the counters reports 0 for
+    /// both and runs faster: on a pruned scene every bound test would add to a counter, and
+    /// a counted evaluation is never dead code, so that the colour's walk ran even where its
+    /// distance was not used. The renderer draws uncounted pictures with one.
+    pub counts: bool,
+}
+
+impl Default for KernelOptions {
+    fn default() -> KernelOptions {
+        KernelOptions {
+            lighting: Lighting::default(),
+            method: Method::default(),
+            stage: Stage::default(),
+            counts: true,
+        }
+    }
 }
 
 /// A validated kernel and what its host needs to know.
@@ -134,7 +152,7 @@ pub fn emit_kernel(program: &Program, options: &KernelOptions) -> Result<Kernel,
             prefix: "scene_".into(),
             gradient: options.lighting.normals == sdf_march::NormalMethod::Gradient,
             table: SCENE_TABLE,
-            count: true,
+            count: options.counts,
             near: true,
             ..WgslOptions::default()
         },

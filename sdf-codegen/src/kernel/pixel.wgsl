@@ -1,6 +1,7 @@
 //! One pixel: `sdf_march::pixel` and `sdf_march::shade::shade`. Tags: `basic` or
-//! `shaded` (the shading), `shadows` (hard or soft), `occlusion`; `!` negates, and a line
-//! with several tags needs all of them.
+//! `shaded` (the shading), `shadows` (hard or soft), `occlusion`, `color_varies` (the
+//! colour evaluates the scene, and counts); `!` negates, and a line with several tags needs
+//! all of them.
 struct Pixel {
     color: vec3<f32>,
     t: f32,
@@ -15,8 +16,8 @@ struct Pixel {
 }
 
 fn render_pixel(px: vec2<u32>) -> Pixel {
-    evaluations = 0u;
-    scene_primitive_evaluations = 0u;
+    evaluations = 0u; //#if counts
+    scene_primitive_evaluations = 0u; //#if counts
     let ro = frame.camera;
     let rd = pixel_ray(px);
     let m = march(ro, rd); //#if sphere
@@ -42,13 +43,14 @@ fn render_pixel(px: vec2<u32>) -> Pixel {
         let lit = AMBIENT * ao + (DIFFUSE * diffuse + SPECULAR * specular); //#if !shadows occlusion
         let lit = AMBIENT + shadow * (DIFFUSE * diffuse + SPECULAR * specular); //#if shadows !occlusion
         let lit = AMBIENT * ao + shadow * (DIFFUSE * diffuse + SPECULAR * specular); //#if shadows occlusion
-        evaluations += 1u;
-        color = scene_sdf_color(p).color * lit;
+        evaluations += 1u; //#if color_varies counts
+        color = scene_color(p) * lit;
         //#endif
     }
     // (The stages that read no records, the fragment's, leave it 0.)
     let cut = loops_cut() | tile_cut(px); //#if refines batch
     let cut = loops_cut(); //#if !refines batch
     let cut = 0u; //#if !batch
-    return Pixel(color, m.t, n, m.outcome, m.steps, evaluations, scene_primitive_count(evaluations), cut);
+    return Pixel(color, m.t, n, m.outcome, m.steps, evaluations, scene_primitive_count(evaluations), cut); //#if counts
+    return Pixel(color, m.t, n, m.outcome, m.steps, 0u, 0u, cut); //#if !counts
 }

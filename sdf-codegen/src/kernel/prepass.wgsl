@@ -23,7 +23,7 @@ fn tile_start(tile: vec2<u32>) -> TileStart {
     let l11 = sqrt(dot(c11 - axis, c11 - axis));
     let spread = max(max(l00, l10), max(l01, l11)) * PREPASS_WIDEN + PREPASS_SLACK;
     let fall = 1.0 + spread;
-    scene_primitive_evaluations = 0u;
+    scene_primitive_evaluations = 0u; //#if counts
     var t = 0.0;
     var spent = 0u;
     while spent < frame.max_steps {
@@ -35,7 +35,8 @@ fn tile_start(tile: vec2<u32>) -> TileStart {
         }
         t += g / fall;
     }
-    return TileStart(t, spent, scene_primitive_count(spent));
+    return TileStart(t, spent, scene_primitive_count(spent)); //#if counts
+    return TileStart(t, 0u, 0u); //#if !counts
 }
 
 //#if batch

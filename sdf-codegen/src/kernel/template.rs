@@ -7,9 +7,12 @@
 //! `//#if tags` and `//#endif`, are printed only where every tag holds (`!tag`: where it does
 //! not). The tags are the stage (`compute`, `picture`, `trace`, `fragment`; `batch` for the
 //! first two, which dispatch over a whole image), the method (`sphere`, `relaxed`,
-//! `adaptive`; `refines` for the last two, which have the cone pre-pass), the shading (`basic`, `shaded`), `shadows` (hard or soft), `soft`
-//! and `occlusion`; and `unrolled` where the scene is small enough that the normal calls it
-//! from each sample (`UNROLLED_UP_TO`). The prelude declares only the constants the composed kernel names.
+//! `adaptive`; `refines` for the last two, which have the cone pre-pass), the shading
+//! (`basic`, `shaded`), `shadows` (hard or soft), `soft` and `occlusion`; `counts` where the
+//! kernel counts its costs; `color_varies` where the colour depends on the point; `near`
+//! where a union keeps near sets; and `unrolled` where the scene is small enough that the
+//! normal calls it from each sample (`UNROLLED_UP_TO`). The prelude declares only the
+//! constants the composed kernel names.
 
 use std::fmt::Write;
 use std::mem::{offset_of, size_of};
@@ -135,6 +138,8 @@ struct Tags<'a> {
     unrolled: bool,
     /// Some union of the scene keeps near sets for the normal (`SceneWgsl::near`).
     near: bool,
+    /// The colour depends on the point (`SceneWgsl::color_varies`).
+    color_varies: bool,
 }
 
 impl<'a> Tags<'a> {
@@ -144,6 +149,7 @@ impl<'a> Tags<'a> {
             options,
             unrolled: false,
             near: false,
+            color_varies: false,
         }
     }
 
@@ -152,10 +158,13 @@ impl<'a> Tags<'a> {
             lighting,
             method,
             stage,
+            counts,
         } = self.options;
         match tag {
             "unrolled" => self.unrolled,
             "near" => self.near,
+            "color_varies" => self.color_varies,
+            "counts" => *counts,
             "compute" => *stage == Stage::Compute,
             "picture" => *stage == Stage::Picture,
             "trace" => *stage == Stage::Trace,
@@ -220,14 +229,15 @@ fn select(file: &str, tags: &Tags) -> String {
 /// lighting needs, and the entry point (a tile of pixels, a fragment, or one recorded ray).
 pub(super) fn kernel(scene: &SceneWgsl, options: &KernelOptions, unrolled: bool) -> String {
     debug_assert_eq!(
-        (scene.sdf.as_str(), scene.sdf_color.as_str()),
-        ("scene_sdf", "scene_sdf_color"),
+        (scene.sdf.as_str(), scene.color.as_str()),
+        ("scene_sdf", "scene_color"),
         "the kernel files call the scene's functions by these names"
     );
     let tags = Tags {
         options,
         unrolled,
         near: scene.near,
+        color_varies: scene.color_varies,
     };
     let lighting = &options.lighting;
     let mut files = vec![FRAME];
@@ -401,6 +411,11 @@ fn header(scene: &SceneWgsl, options: &KernelOptions) -> String {
             scene.table.as_ref().map_or(0, |t| t.data.len())
         )
         .expect("writing to a String");
+    }
+    if !options.counts {
+        h.push_str(
+            "// This kernel counts no costs: its evaluations and primitive evaluations read 0.\n",
+        );
     }
     h.push_str(
         "// The static parts of this kernel are sdf-codegen/src/kernel/*.wgsl; it mirrors\n\

@@ -122,6 +122,12 @@ pub struct SceneWgsl {
     pub sdf: String,
     /// `fn {prefix}sdf_color(p: vec3<f32>) -> {prefix}Sample`: distance and surface colour.
     pub sdf_color: String,
+    /// `fn {prefix}color(p: vec3<f32>) -> vec3<f32>`: the surface colour alone. Where it does
+    /// not depend on the point ([`SceneWgsl::color_varies`]) it evaluates no shape.
+    pub color: String,
+    /// Whether the colour depends on the point (`Program::color_varies`): else shading
+    /// takes it without evaluating the scene, and counts no evaluation for it.
+    pub color_varies: bool,
     /// The struct `sdf_color` returns: `{ distance: f32, color: vec3<f32> }`.
     pub sample: String,
     /// `fn {prefix}sdf_grad(p: vec3<f32>) -> vec4<f32>`: the gradient (xyz) and distance (w),
@@ -143,9 +149,10 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
     let p = &options.prefix;
     let out = program.outputs();
     let uniforms = uniform_layout(program, &[out.distance, out.color], options);
-    let (sdf, sdf_color, sample) = (
+    let (sdf, sdf_color, color, sample) = (
         format!("{p}sdf"),
         format!("{p}sdf_color"),
+        format!("{p}color"),
         format!("{p}Sample"),
     );
     let sdf_grad = options.gradient.then(|| format!("{p}sdf_grad"));
@@ -153,6 +160,7 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
     let mut src = header(
         &sdf,
         &sdf_color,
+        &color,
         sdf_grad.as_deref(),
         &sample,
         uniforms.as_ref(),
@@ -273,11 +281,7 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
 
     // Where the colour does not depend on the point (no `.color(..)` in the scene, or one
     // colour for all of it), sdf_color reuses sdf instead of repeating its work.
-    let live = program.live(&[out.color]);
-    let color_varies = program
-        .ids()
-        .any(|id| live[id.index()] && program.inst(id) == Inst::Point);
-    if color_varies {
+    if program.color_varies() {
         // Colour needs the distances of every operand: printed in full, without helpers.
         printer.clear_inlining();
         printer.group_calls(&groups.calls, Some(&sample));
@@ -289,11 +293,16 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
         );
         let counted = count_outside(&[out.distance, out.color]);
         chunk::function(&mut src, &sdf_color, &sample, &counted, body, &ret);
+        let ret = format!("{sdf_color}(p).color");
+        chunk::function(&mut src, &color, "vec3<f32>", "", Vec::new(), &ret);
     } else {
-        // (`sdf` counts its own.)
+        // The colour alone evaluates no shape; `sdf_color` adds the distance (`sdf` counts
+        // its own).
         let body = printer.statements(&[out.color], true);
-        let ret = format!("{sample}({sdf}(p), {})", printer.operand(out.color));
-        chunk::function(&mut src, &sdf_color, &sample, "", body, &ret);
+        let ret = printer.operand(out.color);
+        chunk::function(&mut src, &color, "vec3<f32>", "", body, &ret);
+        let ret = format!("{sample}({sdf}(p), {color}(p))");
+        chunk::function(&mut src, &sdf_color, &sample, "", Vec::new(), &ret);
     }
 
     if let Some(name) = &sdf_grad {
@@ -320,6 +329,8 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
         source: src,
         sdf,
         sdf_color,
+        color,
+        color_varies: program.color_varies(),
         sample,
         sdf_grad,
         uniforms,
@@ -336,6 +347,7 @@ fn outside_of(program: &Program, root: Id) -> Vec<bool> {
 fn header(
     sdf: &str,
     sdf_color: &str,
+    color: &str,
     sdf_grad: Option<&str>,
     sample: &str,
     uniforms: Option<&UniformLayout>,
@@ -347,6 +359,7 @@ fn header(
         "//   {sdf_color}(p: vec3<f32>) -> {sample}: distance and surface colour"
     )
     .unwrap();
+    writeln!(h, "//   {color}(p: vec3<f32>) -> vec3<f32>: surface colour").unwrap();
     if let Some(g) = sdf_grad {
         writeln!(
             h,

@@ -125,6 +125,9 @@ pub(crate) fn apply<T: Lane>(
 pub enum Wanted {
     Distance,
     DistanceAndColor,
+    /// The colour alone (of a scene whose colour does not depend on the point, this
+    /// evaluates nothing of its shapes).
+    Color,
 }
 
 /// A Program prepared for evaluation: only the instructions the chosen outputs need, with the
@@ -154,6 +157,7 @@ impl Tape {
         let roots = match wanted {
             Wanted::Distance => vec![out.distance],
             Wanted::DistanceAndColor => vec![out.distance, out.color],
+            Wanted::Color => vec![out.color],
         };
         let (program, roots) = program.slice(&roots);
         let widths = program

@@ -308,6 +308,15 @@ impl Program {
         }
     }
 
+    /// Whether the surface colour depends on the point: a scene of one colour (or of none,
+    /// or one set by parameters alone) reads it only for its distance, so that its shading
+    /// need not evaluate the scene again.
+    pub fn color_varies(&self) -> bool {
+        let live = self.live(&[self.outputs.color]);
+        self.ids()
+            .any(|id| live[id.index()] && self.inst(id) == Inst::Point)
+    }
+
     /// Marks the instructions that `roots` depend on (a single backward pass).
     pub fn live(&self, roots: &[Id]) -> Vec<bool> {
         let mut live = vec![false; self.insts.len()];

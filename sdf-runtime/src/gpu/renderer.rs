@@ -139,7 +139,10 @@ pub struct Renderer<'g> {
     /// for WGSL from elsewhere, which gets the chapter's plain settings.
     compiled: Option<(Lighting, Method, Program)>,
     records: Option<StageKernel>,
+    /// The picture stage without its cost counters, for frames that are not counted (a
+    /// window's, a render's), and with them.
     picture: Option<StageKernel>,
+    counted_picture: Option<StageKernel>,
     /// The most output bytes one band of records writes.
     band_bytes: u64,
     /// The most output bytes one band of a picture writes (by default, one binding's).
@@ -155,6 +158,35 @@ pub struct Renderer<'g> {
     last_draw_ms: Option<f64>,
     /// What the picture stage's output holds: the view and picture it last drew.
     holds: Option<(View, Picture)>,
+}
+
+/// The kernels a renderer compiles, each when first asked for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum KernelUse {
+    /// The compute stage: full records, costs included.
+    Records,
+    /// The picture stage without its cost counters: what every frame that is not counted
+    /// draws with, since the counters cost on a pruned scene (each bound test adds to one).
+    Picture,
+    /// The picture stage summing the frame's costs.
+    CountedPicture,
+}
+
+impl KernelUse {
+    fn of(output: Output, count: bool) -> KernelUse {
+        match (output, count) {
+            (Output::Records, _) => KernelUse::Records,
+            (Output::Picture(_), false) => KernelUse::Picture,
+            (Output::Picture(_), true) => KernelUse::CountedPicture,
+        }
+    }
+
+    fn stage(self) -> Stage {
+        match self {
+            KernelUse::Records => Stage::Compute,
+            KernelUse::Picture | KernelUse::CountedPicture => Stage::Picture,
+        }
+    }
 }
 
 /// A frame that [`Renderer::draw`] submitted.
@@ -205,6 +237,7 @@ impl Gpu {
             compiled: None,
             records: None,
             picture: None,
+            counted_picture: None,
             band_bytes: BAND_BYTES,
             picture_band_bytes: u64::MAX,
             workgroup: WORKGROUP,
@@ -234,6 +267,7 @@ impl Gpu {
             compiled: None,
             records: Some(kernel),
             picture: None,
+            counted_picture: None,
             band_bytes: BAND_BYTES,
             picture_band_bytes: u64::MAX,
             workgroup: WORKGROUP,
@@ -273,10 +307,12 @@ impl Renderer<'_> {
     /// Draws pictures with `source` instead of the generated picture stage: WGSL with that
     /// stage's interface, for the kernel the renderer was compiled for (its parameters and
     /// table are that kernel's), validated by naga here and compiled as the generated kernel
-    /// is. For benchmarks that time edited kernels (`examples/frame_costs.rs`).
+    /// is. For benchmarks that time edited kernels (`examples/frame_costs.rs`); counted
+    /// frames draw with it too, and count what its text counts.
     #[doc(hidden)]
     pub fn with_picture_wgsl(mut self, source: &str) -> Result<Self, GpuError> {
-        self.picture = Some(self.build_stage(Stage::Picture, Some(source))?);
+        self.picture = Some(self.build_stage(KernelUse::Picture, Some(source))?);
+        self.counted_picture = Some(self.build_stage(KernelUse::CountedPicture, Some(source))?);
         Ok(self)
     }
 
@@ -294,7 +330,7 @@ impl Renderer<'_> {
     pub fn render(&mut self, view: &View) -> Result<GpuRender, GpuError> {
         let gpu = self.gpu;
         let (w, h) = (view.width, view.height);
-        let frame = self.prepare(view, Output::Records)?;
+        let frame = self.prepare(view, Output::Records, true)?;
         let staging = frame.target.staging(gpu, 0)?;
         let mut pixels = Vec::with_capacity(w as usize * h as usize);
         let (mut ms, mut wall_ms) = (0.0, 0.0);
@@ -416,8 +452,7 @@ impl Renderer<'_> {
     ) -> Result<GpuPicture, GpuError> {
         let gpu = self.gpu;
         self.holds = None;
-        let mut frame = self.prepare(view, Output::Picture(picture))?;
-        frame.count = count;
+        let frame = self.prepare(view, Output::Picture(picture), count)?;
         let bands = frame.target.bands.clone();
         let sweeps = if frame.depth() { 2 } else { 1 };
         let timer = frame
@@ -515,7 +550,7 @@ impl Renderer<'_> {
             )));
         }
         self.holds = None;
-        let frame = self.prepare(view, output)?;
+        let frame = self.prepare(view, output, false)?;
         let bands = frame.target.bands.len();
         let timer = frame.target.timer(gpu, TimerUse::Block, frames * bands)?;
         let mut start = Instant::now();
@@ -557,11 +592,7 @@ impl Renderer<'_> {
     /// Compiles the stage `output` needs now, if it is not compiled yet (a window compiles off
     /// its drawing thread so).
     pub fn compile(&mut self, output: Output) -> Result<(), GpuError> {
-        let stage = match output {
-            Output::Records => Stage::Compute,
-            Output::Picture(_) => Stage::Picture,
-        };
-        self.kernel(stage).map(|_| ())
+        self.kernel(KernelUse::of(output, false)).map(|_| ())
     }
 
     /// Whether the kernel prunes: the Program it was compiled for keeps groups.
@@ -614,7 +645,7 @@ impl Renderer<'_> {
             },
             None => true,
         };
-        let frame = self.prepare(view, Output::Picture(picture))?;
+        let frame = self.prepare(view, Output::Picture(picture), false)?;
         let timer = match free {
             true => frame.target.timer(gpu, TimerUse::Draw(ring), 1)?,
             false => None,
@@ -656,7 +687,7 @@ impl Renderer<'_> {
                 "the picture buffer does not hold this view: draw it first".into(),
             ));
         };
-        let frame = self.prepare(view, Output::Picture(picture))?;
+        let frame = self.prepare(view, Output::Picture(picture), false)?;
         let submission = gpu.checked(GpuError::Runtime, || {
             let mut encoder = gpu.device.create_command_encoder(&Default::default());
             let mut buffers = also(&mut encoder, &frame.target.output);
@@ -688,9 +719,11 @@ impl Renderer<'_> {
         count: bool,
     ) -> Result<InFlight, GpuError> {
         let gpu = self.gpu;
-        self.holds = None;
-        let mut frame = self.prepare(view, Output::Picture(picture))?;
-        frame.count = count;
+        // (A counted frame draws into the counted kernel's buffer, not the one held.)
+        if !count {
+            self.holds = None;
+        }
+        let frame = self.prepare(view, Output::Picture(picture), count)?;
         let staging = match slot {
             Some(slot) => Some(frame.target.staging(gpu, slot)?),
             None => None,
@@ -726,20 +759,28 @@ impl Renderer<'_> {
             times: timer.map(|t| super::Mapping::start(t.readback)),
             start,
         };
-        self.holds = Some((view.clone(), picture));
+        if !count {
+            self.holds = Some((view.clone(), picture));
+        }
         Ok(in_flight)
     }
 
-    /// Checks `view`, compiles the stage `output` needs if it is the first frame of it, keeps
-    /// the resources of the view's size, and writes the view's parameters.
-    fn prepare(&mut self, view: &View, output: Output) -> Result<Prepared<'_>, GpuError> {
+    /// Checks `view`, compiles the kernel `output` needs (counted or not, as `count` asks of a
+    /// picture; records are always counted) if it is the first frame of it, keeps the
+    /// resources of the view's size, and writes the view's parameters.
+    fn prepare(
+        &mut self,
+        view: &View,
+        output: Output,
+        count: bool,
+    ) -> Result<Prepared<'_>, GpuError> {
         let marching = self.marching(view)?;
         let (gpu, workgroup) = (self.gpu, self.workgroup);
-        let (stage, bytes_per_pixel, band_bytes) = match output {
-            Output::Records => (Stage::Compute, PIXEL_SIZE as u64, self.band_bytes),
-            Output::Picture(_) => (Stage::Picture, 4, self.picture_band_bytes),
+        let (bytes_per_pixel, band_bytes) = match output {
+            Output::Records => (PIXEL_SIZE as u64, self.band_bytes),
+            Output::Picture(_) => (4, self.picture_band_bytes),
         };
-        let kernel = self.kernel(stage)?;
+        let kernel = self.kernel(KernelUse::of(output, count))?;
         write_params(gpu, kernel, view);
         let (passes, scene, target) =
             kernel.target(gpu, view.width, view.height, bytes_per_pixel, band_bytes)?;
@@ -756,7 +797,7 @@ impl Renderer<'_> {
             marching,
             output,
             workgroup,
-            count: false,
+            count: count && matches!(output, Output::Picture(_)),
         })
     }
 
@@ -779,31 +820,36 @@ impl Renderer<'_> {
         }
     }
 
-    /// The kernel of `stage`, compiled the first time it is asked for.
-    fn kernel(&mut self, stage: Stage) -> Result<&mut StageKernel, GpuError> {
-        if self.slot(stage).is_none() {
+    /// The kernel of `use_`, compiled the first time it is asked for.
+    fn kernel(&mut self, use_: KernelUse) -> Result<&mut StageKernel, GpuError> {
+        if self.slot(use_).is_none() {
             if !self.generated {
                 return Err(GpuError::Runtime(
                     "a renderer from WGSL renders full records only".into(),
                 ));
             }
-            let kernel = self.build_stage(stage, None)?;
-            *self.slot(stage) = Some(kernel);
+            let kernel = self.build_stage(use_, None)?;
+            *self.slot(use_) = Some(kernel);
         }
-        Ok(self.slot(stage).as_mut().expect("compiled above"))
+        Ok(self.slot(use_).as_mut().expect("compiled above"))
     }
 
-    fn slot(&mut self, stage: Stage) -> &mut Option<StageKernel> {
-        match stage {
-            Stage::Picture => &mut self.picture,
-            _ => &mut self.records,
+    fn slot(&mut self, use_: KernelUse) -> &mut Option<StageKernel> {
+        match use_ {
+            KernelUse::Records => &mut self.records,
+            KernelUse::Picture => &mut self.picture,
+            KernelUse::CountedPicture => &mut self.counted_picture,
         }
     }
 
-    /// The generated kernel of `stage` for the Program this renderer was compiled for, or
+    /// The generated kernel of `use_` for the Program this renderer was compiled for, or
     /// `text` in its place (WGSL with its interface, binding what it binds), counting the
     /// pipeline if made.
-    fn build_stage(&mut self, stage: Stage, text: Option<&str>) -> Result<StageKernel, GpuError> {
+    fn build_stage(
+        &mut self,
+        use_: KernelUse,
+        text: Option<&str>,
+    ) -> Result<StageKernel, GpuError> {
         let Some((lighting, method, program)) = self.compiled.as_ref() else {
             return Err(GpuError::Runtime(
                 "a generated kernel needs the renderer's Program".into(),
@@ -814,7 +860,8 @@ impl Renderer<'_> {
             &KernelOptions {
                 lighting: *lighting,
                 method: *method,
-                stage,
+                stage: use_.stage(),
+                counts: use_ != KernelUse::Picture,
             },
         )?;
         // A variant's text is validated here, so that it compiles as the generated kernel

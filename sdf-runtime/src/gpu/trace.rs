@@ -33,6 +33,7 @@ impl Gpu {
                 lighting: view.lighting,
                 method: view.settings.method,
                 stage: kernel::Stage::Trace,
+                counts: true,
             },
         )?;
         let pipeline = self.pipeline("trace", naga_source(kernel.module), None)?;
