@@ -3,19 +3,22 @@
 //! data so that the code does not grow with their count.
 //!
 //! Members whose instructions are the same up to their constants share a *form*: one function
-//! `{p}sdf_fN(p, b)` whose constants are read from the scene's table at `b`, in the order they
-//! occur. Each group is a function `{p}sdf_gN(p, q)` (and `_d` for the distance alone, and
-//! `_g` for the gradient with the distance, of forms and links printed with their gradients,
-//! where `sdf_grad` is asked for) that walks its tree of bounds from the table, nearest first for a union and in source order for
-//! a smooth union (by the shell walk where its members allow restarts), as
-//! `sdf_dsl::program::group` describes, and calls each member's form. The
-//! table is one array of numbers, in rows of four (`vec4<f32>` in a storage buffer), so that
-//! a bound is two loads: for each group its members' constants, an entry per member (its
-//! number, form and constants' offset) in the order of the tree's leaves and then of its
-//! unbounded members, and its nodes (`bound_rows`: the box's corners, the growth, the margin,
-//! negative where the field is not exact, and the corners' largest magnitude). A union's
-//! inner node holds both children's bounds, so that its walk reads them in one round of
-//! loads and goes on to the nearer child without a trip through its stack.
+//! `{p}sdf_fN(p, e, b)` whose constants are read from the member's record in the scene's
+//! table, in the order they occur: the first two from `e`, the record's first row, the others
+//! from `b` on. Each group is a function `{p}sdf_gN(p, q)` (and `_d` for the distance alone,
+//! and `_g` for the gradient with the distance, of forms and links printed with their
+//! gradients, where `sdf_grad` is asked for) that walks its tree of bounds from the table,
+//! nearest first for a union and in source order for a smooth union (by the shell walk where
+//! its members allow restarts), as `sdf_dsl::program::group` describes, and calls each
+//! member's form. The table is one array of numbers, in rows of four (`vec4<f32>` in a
+//! storage buffer), so that a bound is two loads: for each group a record per member (its
+//! number and form, then the constants it reads, all the group's records as long as the
+//! longest, so that a member's constants come with the row that names its form rather than
+//! from a load that waits for it) in the order of the tree's leaves and then of its unbounded
+//! members, and its nodes (`bound_rows`: the box's corners, the growth, the margin, negative
+//! where the field is not exact, and the corners' largest magnitude). A union's inner node
+//! holds both children's bounds, so that its walk reads them in one round of loads and goes
+//! on to the nearer child without a trip through its stack.
 //! Whole numbers are stored exactly as f32 (below 2^24).
 //!
 //! The bound tests run in f32 here and in f64 on the CPU: both are lower bounds, with margins
@@ -137,23 +140,43 @@ pub(crate) fn print(
         }
         any = true;
         let name = format!("{p}sdf_g{g}");
-        // The members' constants, then (in rows of four numbers) an entry per member in the
-        // order of the tree's leaves and of the unbounded members, then the nodes.
-        let mut entries = Vec::with_capacity(group.members.len());
-        for (m, (form, constants)) in members[g].iter().enumerate() {
-            entries.push([m as f32, *form as f32, data.len() as f32, 0.0]);
-            let read = shared[*form as usize].iter().zip(constants);
-            data.extend(read.filter(|(s, _)| s.is_none()).map(|(_, &c)| c));
-        }
-        data.resize(data.len().next_multiple_of(4), 0.0);
+        // In rows of four numbers: a record per member in the order of the tree's leaves and
+        // of the unbounded members (its number, its form and the constants it reads, all
+        // records of the group as long as the longest), then the nodes.
+        let records: Vec<Vec<f32>> = members[g]
+            .iter()
+            .enumerate()
+            .map(|(m, (form, constants))| {
+                let read = shared[*form as usize].iter().zip(constants);
+                let read = read.filter(|(s, _)| s.is_none()).map(|(_, &c)| c);
+                [m as f32, *form as f32].into_iter().chain(read).collect()
+            })
+            .collect();
+        let stride = records
+            .iter()
+            .map(Vec::len)
+            .max()
+            .unwrap_or(0)
+            .div_ceil(4)
+            .max(1);
         let mut group_forms: Vec<u32> = members[g].iter().map(|(form, _)| *form).collect();
         group_forms.sort_unstable();
         group_forms.dedup();
         let row = |data: &Vec<f32>| data.len() / 4;
+        let push = |data: &mut Vec<f32>, members: &[u32]| {
+            for &m in members {
+                let start = data.len();
+                data.extend(&records[m as usize]);
+                data.resize(start + 4 * stride, 0.0);
+            }
+        };
+        // Records start on a multiple of their length, so that none straddles two sectors of
+        // 32 bytes that a shorter one would not.
+        data.resize(data.len().next_multiple_of(4 * stride), 0.0);
         let order = row(&data);
-        data.extend(group.order.iter().flat_map(|&m| entries[m as usize]));
+        push(&mut data, &group.order);
         let unbounded = row(&data);
-        data.extend(group.unbounded.iter().flat_map(|&m| entries[m as usize]));
+        push(&mut data, &group.unbounded);
         let nodes = row(&data);
         match group.combine {
             Combine::Union => push_union_nodes(&mut data, &group.nodes),
@@ -172,6 +195,7 @@ pub(crate) fn print(
             nodes,
             tree: !group.nodes.is_empty(),
             order,
+            stride,
             unbounded,
             unbounded_len: group.unbounded.len(),
         };
@@ -229,8 +253,10 @@ struct Layout<'a> {
     nodes: usize,
     /// Whether the tree has nodes (a group may hold only unbounded members).
     tree: bool,
-    /// The members' entries in the order of the leaves, then the unbounded members'.
+    /// The members' records in the order of the leaves, then the unbounded members', each
+    /// `stride` rows long.
     order: usize,
+    stride: usize,
     unbounded: usize,
     unbounded_len: usize,
 }
@@ -339,9 +365,14 @@ impl Cut {
         for (k, s) in shared.iter().enumerate() {
             let text = match s {
                 Some(bits) => literal(f32::from_bits(*bits)),
+                // The first two are in the record's first row, which the walk loaded.
                 None => {
                     next += 1;
-                    format!("{table}(b + {}u)", next - 1)
+                    match next - 1 {
+                        0 => "e.z".into(),
+                        1 => "e.w".into(),
+                        i => format!("{table}(b + {}u)", i - 2),
+                    }
                 }
             };
             edits.push((format!("{table}(b + {k}u)"), text));
@@ -417,19 +448,19 @@ fn write_form(
     let count = counting(count);
     writeln!(
         out,
-        "fn {p}sdf_f{n}(p: vec3<f32>, b: u32) -> {sample} {{\n{count}{full}}}\n"
+        "fn {p}sdf_f{n}(p: vec3<f32>, e: vec4<f32>, b: u32) -> {sample} {{\n{count}{full}}}\n"
     )
     .unwrap();
     writeln!(
         out,
-        "fn {p}sdf_f{n}_d(p: vec3<f32>, b: u32) -> f32 {{\n{count}{}}}\n",
+        "fn {p}sdf_f{n}_d(p: vec3<f32>, e: vec4<f32>, b: u32) -> f32 {{\n{count}{}}}\n",
         cut.distance
     )
     .unwrap();
     if let Some(gradient) = &cut.gradient {
         writeln!(
             out,
-            "fn {p}sdf_f{n}_g(p: vec3<f32>, b: u32) -> vec4<f32> {{\n{count}{gradient}}}\n"
+            "fn {p}sdf_f{n}_g(p: vec3<f32>, e: vec4<f32>, b: u32) -> vec4<f32> {{\n{count}{gradient}}}\n"
         )
         .unwrap();
     }
@@ -600,23 +631,24 @@ fn {p}group_node_bound(n: u32, q: vec3<f32>, qm: f32) -> f32 {{
     .unwrap();
 }
 
-/// `{name}_member(p, entry)`, `{name}_member_d(p, entry)` (and `_g`): the member of an
-/// entry of the table (its number, form and constants' offset) by its form.
+/// `{name}_member(p, entry, row)`, `{name}_member_d(p, entry, row)` (and `_g`): the member
+/// whose record starts at `row` of the table, `entry` (its number and form, then its first two
+/// constants), by its form, which reads the others from the record's next row on (`b`).
 fn write_dispatch(out: &mut String, prefix: &str, name: &str, variants: &Variants, forms: &[u32]) {
     for v in &variants.0 {
         let (suffix, ty) = (v.suffix, &v.ty);
         let none = (v.of)(ty, "0.0");
         writeln!(
             out,
-            "fn {name}_member{suffix}(p: vec3<f32>, entry: vec4<f32>) -> {ty} {{
-    let b = u32(entry.z);
+            "fn {name}_member{suffix}(p: vec3<f32>, entry: vec4<f32>, row: u32) -> {ty} {{
+    let b = 4u * row + 4u;
     switch u32(entry.y) {{"
         )
         .unwrap();
         for f in forms {
             writeln!(
                 out,
-                "        case {f}u: {{\n            return {prefix}sdf_f{f}{suffix}(p, b);\n        }}"
+                "        case {f}u: {{\n            return {prefix}sdf_f{f}{suffix}(p, entry, b);\n        }}"
             )
             .unwrap();
         }
@@ -676,7 +708,7 @@ fn union_walk(v: &Variant, name: &str, p: &str, l: &Layout, near: Option<&str>) 
         Some(_) => format!("{best_d} + widening"),
         None => best_d.clone(),
     };
-    let evaluate = |entry: &str, indent: &str, keep: &str| offer(v, name, entry, indent, keep);
+    let evaluate = |row: &str, indent: &str, keep: &str| offer(v, name, t, row, indent, keep);
     let mut walk = format!(
         "    var best = {best_init};
     var best_m = 4294967295u;
@@ -684,7 +716,7 @@ fn union_walk(v: &Variant, name: &str, p: &str, l: &Layout, near: Option<&str>) 
 {unbounded}    }}
 ",
         ub_len = l.unbounded_len,
-        unbounded = evaluate(&format!("{t}4({}u + i)", l.unbounded), "        ", ""),
+        unbounded = evaluate(&l.record(l.unbounded, "i"), "        ", ""),
     );
     if !l.tree {
         return walk;
@@ -693,7 +725,7 @@ fn union_walk(v: &Variant, name: &str, p: &str, l: &Layout, near: Option<&str>) 
         Some(set) => format!(
             "                    if widening > 0.0 && {get} <= {best_d} + widening {{
                         if {set}_len < {NEAR_CAPACITY}u {{
-                            {set}[{set}_len] = vec2<f32>(f32(first + i), {get});
+                            {set}[{set}_len] = vec2<f32>(f32(row), {get});
                         }}
                         {set}_len = min({set}_len + 1u, {NEAR_CAPACITY}u + 1u);
                     }}
@@ -713,7 +745,7 @@ fn union_walk(v: &Variant, name: &str, p: &str, l: &Layout, near: Option<&str>) 
         if best_m == 4294967295u || !(bound > {beyond}) {{
             if node < 0.0 {{
                 let leaf = u32(-node);
-                let first = {order}u + (leaf >> {LEAF_SHIFT}u);
+                let first = leaf >> {LEAF_SHIFT}u;
                 for (var i = 0u; i < (leaf & {mask}u); i++) {{
 {leaf}                }}
             }} else {{
@@ -750,23 +782,28 @@ fn union_walk(v: &Variant, name: &str, p: &str, l: &Layout, near: Option<&str>) 
         stack = l.stack,
         root = l.nodes,
         inner = l.nodes + NODE,
-        order = l.order,
         mask = (1u32 << LEAF_SHIFT) - 1,
-        leaf = evaluate(&format!("{t}4(first + i)"), "                    ", &keep),
+        leaf = evaluate(
+            &l.record(l.order, "first + i"),
+            "                    ",
+            &keep
+        ),
     )
     .unwrap();
     walk
 }
 
-/// The text that evaluates the member of `entry` for variant `v` and keeps it in `best` if it
-/// is nearer (or as near and earlier), then runs `keep`.
-fn offer(v: &Variant, name: &str, entry: &str, indent: &str, keep: &str) -> String {
+/// The text that evaluates the member whose record starts at row `row` of table `t` for
+/// variant `v` and keeps it in `best` if it is nearer (or as near and earlier), then runs
+/// `keep`.
+fn offer(v: &Variant, name: &str, t: &str, row: &str, indent: &str, keep: &str) -> String {
     let (get, best_d) = ((v.distance)("s"), (v.distance)("best"));
     let suffix = v.suffix;
     format!(
-        "{indent}let e = {entry};
+        "{indent}let row = {row};
+{indent}let e = {t}4(row);
 {indent}let m = u32(e.x);
-{indent}let s = {name}_member{suffix}(p, e);
+{indent}let s = {name}_member{suffix}(p, e, row);
 {indent}if {get} < {best_d} || ({get} == {best_d} && m < best_m) {{
 {indent}    best = s;
 {indent}    best_m = m;
@@ -805,7 +842,7 @@ fn write_near(out: &mut String, name: &str, p: &str, l: &Layout, v: &Variant, ne
     writeln!(
         out,
         "// The members that may be the nearest within `NEAR_RADIUS` of `{set}_at`: those of `{set}`
-// (their entries' rows, and the value at `{set}_at`) at most `{set}_limit` there; a length past
+// (their records' rows, and the value at `{set}_at`) at most `{set}_limit` there; a length past
 // {NEAR_CAPACITY} means more were near.
 var<private> {set}: array<vec2<f32>, {NEAR_CAPACITY}>;
 var<private> {set}_len: u32;
@@ -844,8 +881,8 @@ fn {name}_near(p: vec3<f32>, q: vec3<f32>) -> f32 {{
         slope = literal(near.slope),
         magnitude = literal(near.magnitude),
         ub_len = l.unbounded_len,
-        unbounded = offer(v, name, &format!("{}4({}u + i)", l.table, l.unbounded), "            ", ""),
-        kept = offer(v, name, &format!("{}4(u32({set}[i].x))", l.table), "                ", ""),
+        unbounded = offer(v, name, l.table, &l.record(l.unbounded, "i"), "            ", ""),
+        kept = offer(v, name, l.table, &format!("u32({set}[i].x)"), "                ", ""),
     )
     .unwrap();
 }
@@ -919,6 +956,14 @@ fn write_link(out: &mut String, name: &str, sample: &str, link: &Program, gradie
 }
 
 impl Layout<'_> {
+    /// The first row of record `i` (a WGSL expression) of the records from row `start`.
+    fn record(&self, start: usize, i: &str) -> String {
+        match self.stride {
+            1 => format!("{start}u + {i}"),
+            n => format!("{start}u + {n}u * ({i})"),
+        }
+    }
+
     /// A smooth union's inner levels, the length of its descent (at least one: WGSL has no
     /// empty arrays).
     fn levels(&self) -> usize {
@@ -1125,9 +1170,10 @@ fn write_smooth(
             let a = r.y;
             let c = r.z;
             if c < 0.0 {{
-                let first = {order}u + u32(a);
+                let first = u32(a);
                 for (var i = 0u; i < u32(-c); i++) {{
-                    let s = {name}_member{suffix}(p, {t}4(first + i));
+                    let row = {record};
+                    let s = {name}_member{suffix}(p, {t}4(row), row);
                     if state == 2u {{
                         acc = {link};
                     }} else if state == 0u || {s_d} <= lo - restart_from {{
@@ -1154,7 +1200,7 @@ fn write_smooth(
 }}
 ",
             nodes = l.nodes,
-            order = l.order,
+            record = l.record(l.order, "first + i"),
             stack = l.stack,
         )
         .unwrap();
