@@ -402,8 +402,9 @@ fn pruned_kernels_cross_check_with_nothing_unexplained() {
 /// mirror's run in f64, so a bound within rounding of the running value can tip a test: 5 of
 /// 148,748 on the 100-primitive grid), normals by the gradient included; its evaluations are
 /// the mirror's to the unit; and a counted picture, which reads back no records and sums on
-/// the card, sums the records' evaluations and primitive evaluations to the unit. (A group's
-/// colour and distance come from one call: the count found it called twice.)
+/// the card, sums the records' evaluations and primitive evaluations to the unit, while an
+/// uncounted one, drawn without the counters, draws the same picture. (A group's colour and
+/// distance come from one call: the count found it called twice.)
 #[test]
 fn the_gpu_counts_primitive_evaluations_as_the_mirror_does() {
     let Some(gpu) = sdf_tests::conformance::gpu() else {
@@ -471,6 +472,13 @@ fn the_gpu_counts_primitive_evaluations_as_the_mirror_does() {
                 (records.evaluations(), got),
                 "{what}: the picture's sums"
             );
+            // Frames that are not counted draw with the kernel without counters: the same
+            // picture.
+            let plain = renderer
+                .picture(&view, sdf_march::Picture::Color)
+                .expect("draws");
+            assert_eq!(plain.rgb, counted.rgb, "{what}: the uncounted picture");
+            assert!(plain.costs.is_none(), "{what}");
         }
     }
 }
