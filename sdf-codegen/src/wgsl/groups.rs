@@ -170,8 +170,8 @@ pub(crate) fn print(
                 data.resize(start + 4 * stride, 0.0);
             }
         };
-        // Records start on a multiple of their length, so that none straddles two sectors of
-        // 32 bytes that a shorter one would not.
+        // Records start on a multiple of their length, so that one of two rows is one
+        // 32-byte sector of memory.
         data.resize(data.len().next_multiple_of(4 * stride), 0.0);
         let order = row(&data);
         push(&mut data, &group.order);

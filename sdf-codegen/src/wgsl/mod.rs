@@ -281,7 +281,8 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
 
     // Where the colour does not depend on the point (no `.color(..)` in the scene, or one
     // colour for all of it), sdf_color reuses sdf instead of repeating its work.
-    if program.color_varies() {
+    let color_varies = program.color_varies();
+    if color_varies {
         // Colour needs the distances of every operand: printed in full, without helpers.
         printer.clear_inlining();
         printer.group_calls(&groups.calls, Some(&sample));
@@ -330,7 +331,7 @@ pub fn emit_scene(program: &Program, options: &WgslOptions) -> Result<SceneWgsl,
         sdf,
         sdf_color,
         color,
-        color_varies: program.color_varies(),
+        color_varies,
         sample,
         sdf_grad,
         uniforms,
