@@ -62,6 +62,11 @@ pub struct Args {
     /// Also emit the forward-mode gradient function (`--stage sdf` only).
     #[arg(long)]
     gradient: bool,
+    /// Leave out the cost counters (`--stage compute` or `picture`): the kernel's evaluations
+    /// and primitive evaluations read 0, and it runs faster where the scene prunes, as the
+    /// runtime's kernel does for every frame that it does not count.
+    #[arg(long)]
+    no_counters: bool,
     /// Write a self-contained WebGPU page running the fragment shader, with orbit controls.
     #[arg(long)]
     html: Option<PathBuf>,
@@ -90,6 +95,11 @@ pub fn run(args: Args) -> Result<(), Failure> {
             "--prefix and --gradient apply to --stage sdf (the kernels name the scene's functions scene_*)",
         ));
     }
+    if args.no_counters && !matches!(args.stage, StageKind::Compute | StageKind::Picture) {
+        return Err(Failure::bad_input(
+            "--no-counters applies to --stage compute and picture (the fragment stage and the scene's functions count nothing)",
+        ));
+    }
     let kernel = |stage| {
         emit_kernel(
             &program,
@@ -98,8 +108,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 method: view.settings.method,
                 stage,
                 // The runtime's compute, picture and trace kernels count their costs (their
-                // records and the picture's sums say so); the fragment stage has no records.
-                counts: stage != Stage::Fragment,
+                // records and the picture's sums say so) but where asked not to; the fragment
+                // stage has no records.
+                counts: stage != Stage::Fragment && !args.no_counters,
             },
         )
         .map(|k| k.source)

@@ -127,6 +127,24 @@ fn emit_prints_validated_wgsl() {
     assert_eq!(bad.status.code(), Some(2));
 }
 
+#[test]
+fn emit_leaves_the_cost_counters_out_where_asked() {
+    let kernel = |extra: &[&str]| {
+        let run = ok(&[&["emit", "--stage", "picture"][..], extra].concat());
+        let wgsl = String::from_utf8(run.stdout).expect("utf-8");
+        sdf_runtime::codegen::validate_wgsl(&wgsl).expect("valid");
+        wgsl
+    };
+    assert!(kernel(&[]).contains("evaluations += 1u;"));
+    let lean = kernel(&["--no-counters"]);
+    assert!(!lean.contains("evaluations +="), "{lean}");
+    assert!(lean.contains("counts no costs"), "its header says so");
+    let bad = sdf(&["emit", "--no-counters"]);
+    assert_eq!(bad.status.code(), Some(2));
+    let message = String::from_utf8_lossy(&bad.stderr);
+    assert!(message.contains("--no-counters applies to"), "{message}");
+}
+
 fn examples() -> Vec<String> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
     let mut files: Vec<String> = std::fs::read_dir(&dir)
