@@ -101,11 +101,9 @@ impl<F: Float> Field<'_, F> {
     /// Primitive evaluations so far: every primitive formula and every bound test that ran,
     /// in all three evaluators (a colour that does not depend on the point runs none).
     pub fn primitive_evaluations(&self) -> u64 {
-        let color = match self.color_varies {
-            true => self.colored.primitive_evaluations,
-            false => 0,
-        };
-        self.distance.primitive_evaluations + color + self.gradient.primitive_evaluations
+        self.distance.primitive_evaluations
+            + self.colored.primitive_evaluations
+            + self.gradient.primitive_evaluations
     }
 
     /// The gradient at `p`, by forward-mode differentiation.

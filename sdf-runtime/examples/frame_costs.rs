@@ -103,7 +103,7 @@ fn main() {
         let lighting = Lighting::default();
         // Counted, so that each variant counts its own evaluations (the renderer draws
         // uncounted frames with the kernel of `counts: false`, a variant of its own).
-        let emit_counted = |method, counts| {
+        let emit_with = |method, counts| {
             let options = KernelOptions {
                 lighting,
                 method,
@@ -112,7 +112,7 @@ fn main() {
             };
             emit_kernel(&program, &options).expect("emits").source
         };
-        let emit = |method| emit_counted(method, true);
+        let emit = |method| emit_with(method, true);
         let view = View::of_scene(&scene, w, h);
         let sphere = emit(Method::Sphere);
         let adaptive = emit(Method::Adaptive);
@@ -136,7 +136,7 @@ fn main() {
             ("sphere", s.into(), Method::Sphere, false),
             (
                 "sphere, uncounted (the renderer's)",
-                emit_counted(Method::Sphere, false),
+                emit_with(Method::Sphere, false),
                 Method::Sphere,
                 false,
             ),
@@ -173,7 +173,7 @@ fn main() {
             ("adaptive (default)", a.into(), Method::Adaptive, true),
             (
                 "adaptive, uncounted (the renderer's)",
-                emit_counted(Method::Adaptive, false),
+                emit_with(Method::Adaptive, false),
                 Method::Adaptive,
                 true,
             ),

@@ -1,5 +1,6 @@
-//! The frame uniform, the evaluation counter (tag `counts`), the guarded normalisation and the chapter's
-//! camera: `sdf_march::{View, Marching, ray_dir, pixel_uv}` and `Float::normalize`.
+//! The frame uniform, the evaluation counter (tag `counts`), the guarded normalisation and
+//! the chapter's camera: `sdf_march::{View, Marching, ray_dir, pixel_uv}` and
+//! `Float::normalize`.
 //! (Lines starting `//!` are notes for this file; the kernel does not print them.)
 struct Frame {
     camera: vec3<f32>,
@@ -34,9 +35,10 @@ struct Frame {
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 
-// Every evaluation of the scene, for the cost outputs (a kernel that counts nothing has
-// none: `KernelOptions::counts`).
-var<private> evaluations: u32; //#if counts
+//#if counts
+// Every evaluation of the scene, for the cost outputs (`KernelOptions::counts`).
+var<private> evaluations: u32;
+//#endif
 
 //#if batch
 // 1 where the driver ended this invocation's loops early, else 0: llvmpipe stops every loop

@@ -142,6 +142,9 @@ pub struct Tape {
     widths: Vec<(u8, u8)>,
     param_defaults: Vec<f32>,
     pruning: Option<pruned::Pruning>,
+    /// The primitives an unpruned evaluation runs: the scene's, or none where the outputs
+    /// do not read the point (a colour alone, of a scene of one colour).
+    primitives: u64,
 }
 
 impl Tape {
@@ -169,12 +172,15 @@ impl Tape {
             })
             .collect();
         let param_defaults = program.params().iter().map(|p| p.default).collect();
+        let reads_point = program.insts().contains(&Inst::Point);
+        let primitives = if reads_point { program.primitives() } else { 0 };
         Tape {
             program,
             roots,
             widths,
             param_defaults,
             pruning: None,
+            primitives,
         }
     }
 
@@ -274,7 +280,7 @@ impl<T: Lane> Evaluator<'_, T> {
                         &mut self.bools,
                     );
                 }
-                self.primitive_evaluations += tape.program.primitives();
+                self.primitive_evaluations += tape.primitives;
             }
         }
         tape.roots.iter().map(|r| self.slots[r.index()])
